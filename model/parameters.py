@@ -7,6 +7,7 @@ against the allowed range below *before* any model is built.
 """
 from __future__ import annotations
 
+import difflib
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -96,19 +97,43 @@ def validate(values: dict) -> None:
 
 
 def load_parameters(path: str | Path | None = None) -> Parameters:
-    """Read, check provenance and validate a parameter file (default: model/y21_boglab.toml)."""
+    """Read, check provenance and validate a parameter file (default: model/y21_boglab.toml).
+
+    Every error is a ValueError (FileNotFoundError for a missing file) whose message starts with
+    the file name and names the section, parameter or key inside it and what is allowed."""
     path = Path(path) if path else DEFAULT_FILE
     if not path.exists():
         raise FileNotFoundError(f"parameter file not found: {path}")
-    with open(path, "rb") as fh:
-        data = tomllib.load(fh)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a folder, expected a parameter file (TOML)")
+    try:
+        raw = path.read_bytes()
+    except OSError as err:
+        raise ValueError(f"{path}: cannot read the parameter file ({err.strerror})") from None
+    try:
+        data = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text file (TOML must be UTF-8)") from None
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"{path}: not valid TOML ({err})") from None
+    if not data:
+        raise ValueError(f"{path}: no parameters (empty file); expected sections such as "
+                         "[geometry] with entries name = { value = ..., unit, source, note }")
     values, prov = {}, {}
     for section, entries in data.items():
         if not isinstance(entries, dict):
             raise ValueError(f"{path}: top-level entry {section!r} must be a section")
         for name, entry in entries.items():
+            if name not in RANGES:
+                close = difflib.get_close_matches(name, list(RANGES), n=1)
+                raise ValueError(f"{path}: unknown parameter {name!r} in [{section}]"
+                                 + (f" (did you mean {close[0]!r}?)" if close else ""))
             if not isinstance(entry, dict) or "value" not in entry:
                 raise ValueError(f"{path}: parameter {name} needs a table with value/unit/source/note")
+            unknown = sorted(set(entry) - {"value", "unit", "source", "note"})
+            if unknown:
+                raise ValueError(f"{path}: parameter {name} has unknown key {unknown[0]!r}; "
+                                 "allowed keys: value, unit, source, note")
             src = entry.get("source")
             if src not in SOURCES:
                 raise ValueError(f"{path}: parameter {name} has source {src!r}; "
@@ -120,5 +145,8 @@ def load_parameters(path: str | Path | None = None) -> Parameters:
             values[name] = entry["value"]
             prov[name] = {"unit": entry.get("unit", ""), "source": src, "note": entry["note"],
                           "section": section}
-    validate(values)
+    try:
+        validate(values)
+    except ValueError as err:
+        raise ValueError(f"{path}: {err}") from None
     return Parameters(values, prov, str(path))

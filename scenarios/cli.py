@@ -1,0 +1,375 @@
+"""One command-line style for every command (scenarios.*, validation.*, benchmarks.*).
+
+What a command gets from this module:
+
+* `Parser(module, doc)`: an ``argparse.ArgumentParser`` whose usage line reads
+  ``usage: python -m <module>``, whose description is the module docstring, and whose ``--help``
+  shows for every option its help text, unit, allowed range and default (filled in from the
+  argument type and the default, so they cannot drift apart). Every option must have help text.
+* One way to fail: a user error (bad number, unknown choice, missing or malformed file, an
+  option combination that does not make sense) ends the program with ONE line
+  ``error: <option or file>: <what is wrong and what is allowed>`` on stderr and exit code 2,
+  without a traceback and before anything is written. Call ``ap.error(msg)`` for the checks
+  that need several options at once. Unexpected internal errors are not caught: they still
+  print their traceback.
+* Argument types that check and name the culprit: `Number` (finite, with unit and range),
+  `Values` (a list ``20,60`` or an inclusive range ``start:stop:step``, never empty),
+  `ChoiceList` (comma list of names), `InputFile` (exists, is a file, readable, not empty,
+  optionally parsed), `ParamsFile` (a parameter TOML read and range-checked by
+  model.parameters, the message names the file and the parameter), `OutputDir` (not an
+  existing file, inside a writable folder; not created).
+* The same names for the same things: ``--speed`` (km/h), ``--load`` (t), ``--duration`` (s),
+  ``--params``, ``--rig``, ``--out`` (default ``results/<command>``), ``--quiet``; see the
+  ``add_*`` methods of `Parser`.
+* `make_output_dir(path)`: create the output folder, to be called after every check passed.
+
+Nothing here imports numpy, Exudyn or the model at import time: ``--help`` and refused input
+stay fast.
+"""
+from __future__ import annotations
+
+import argparse
+import difflib
+import math
+import os
+import sys
+from pathlib import Path
+
+RIGS = ("two-roller", "one-roller", "both-driven", "track")   # = model.bogie.RIGS
+RESULTS = Path("results")
+
+
+class UsageError(ValueError):
+    """A user error found after parsing; `Parser.parse_args` callers may raise it inside `checked`."""
+
+
+# ----------------------------------------------------------------------------------------------
+# argument types: each is called by argparse on the option's text and raises
+# argparse.ArgumentTypeError with a message that says what is allowed; argparse prefixes the
+# option's name ("argument --speed: ...").
+def _fmt(x):
+    return f"{x:g}" if isinstance(x, float) else str(x)
+
+
+class Number:
+    """A finite number with a unit and an allowed range.
+
+    lo / hi: bounds (None = unbounded); lo_open / hi_open: exclude the bound; integer: only
+    whole numbers (returned as int). unit: shown in help and messages ("-" = dimensionless).
+    """
+
+    def __init__(self, unit, lo=None, hi=None, *, lo_open=False, hi_open=False, integer=False):
+        self.unit, self.lo, self.hi = unit, lo, hi
+        self.lo_open, self.hi_open, self.integer = lo_open, hi_open, integer
+
+    def range_text(self):
+        """The allowed range in words: '(0, 400]', '> 0', '>= 1', 'any'."""
+        lo, hi = self.lo, self.hi
+        if lo is not None and hi is not None:
+            return f"{'(' if self.lo_open else '['}{_fmt(lo)}, {_fmt(hi)}{')' if self.hi_open else ']'}"
+        if lo is not None:
+            return f"{'>' if self.lo_open else '>='} {_fmt(lo)}"
+        if hi is not None:
+            return f"{'<' if self.hi_open else '<='} {_fmt(hi)}"
+        return "any finite value"
+
+    def describe(self):
+        kind = "an integer" if self.integer else "a number"
+        unit = f" {self.unit}" if self.unit not in ("", "-") else ""
+        rng = self.range_text()
+        return f"{kind} {'in ' if rng[0] in '([' else ''}{rng}{unit}"
+
+    def check(self, v, text=None):
+        """v (a number) if allowed, else ArgumentTypeError naming the allowed range."""
+        shown = text if text is not None else v
+        if not math.isfinite(v):
+            raise argparse.ArgumentTypeError(f"must be {self.describe()}, got {shown!r} (not finite)")
+        lo, hi = self.lo, self.hi
+        if (lo is not None and (v < lo or (self.lo_open and v == lo))) or \
+           (hi is not None and (v > hi or (self.hi_open and v == hi))):
+            raise argparse.ArgumentTypeError(f"must be {self.describe()}, got {shown!r}")
+        return v
+
+    def __call__(self, text):
+        s = str(text).strip()
+        try:
+            v = int(s) if self.integer else float(s)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"must be {self.describe()}, got {text!r} (not {'an integer' if self.integer else 'a number'})") from None
+        return self.check(v, text)
+
+    def __repr__(self):
+        return f"Number({self.unit!r}, {self.range_text()})"
+
+
+class Values:
+    """A non-empty list of numbers: '20,60' or the inclusive range 'start:stop:step'.
+
+    Returns the sorted list without duplicates; every value is checked by `item` (a Number).
+    """
+
+    MAX_COUNT = 100_000
+
+    def __init__(self, item: Number):
+        self.item = item
+        self.unit = item.unit
+
+    def describe(self):
+        return f"a list a,b,... or a range start:stop:step (inclusive), each {self.item.describe()}"
+
+    def __call__(self, text):
+        s = str(text).strip()
+        if not s:
+            raise argparse.ArgumentTypeError(f"empty; expected {self.describe()}")
+        if ":" in s:
+            parts = s.split(":")
+            if len(parts) != 3:
+                raise argparse.ArgumentTypeError(f"bad range {text!r}: expected start:stop:step")
+            try:
+                a, b, h = (float(x) for x in parts)
+            except ValueError:
+                raise argparse.ArgumentTypeError(
+                    f"bad range {text!r}: start, stop and step must be numbers") from None
+            if not all(math.isfinite(x) for x in (a, b, h)):
+                raise argparse.ArgumentTypeError(f"bad range {text!r}: values must be finite")
+            if h <= 0:
+                raise argparse.ArgumentTypeError(f"bad range {text!r}: step must be > 0")
+            if b < a:
+                raise argparse.ArgumentTypeError(f"empty range {text!r}: stop must be >= start")
+            n = int(math.floor((b - a) / h + 1e-9)) + 1
+            if n > self.MAX_COUNT:
+                raise argparse.ArgumentTypeError(f"range {text!r} has {n} values, at most "
+                                                 f"{self.MAX_COUNT} allowed")
+            values = [round(a + i * h, 10) for i in range(n)]
+        else:
+            items = [x.strip() for x in s.split(",")]
+            if any(not x for x in items):
+                raise argparse.ArgumentTypeError(f"bad list {text!r}: empty item; expected "
+                                                 f"{self.describe()}")
+            values = []
+            for x in items:
+                try:
+                    values.append(float(x))
+                except ValueError:
+                    raise argparse.ArgumentTypeError(
+                        f"bad list {text!r}: {x!r} is not a number; expected {self.describe()}") from None
+        for v in values:
+            try:
+                self.item.check(v)
+            except argparse.ArgumentTypeError as err:
+                raise argparse.ArgumentTypeError(f"value {_fmt(v)} of {text!r}: {err}") from None
+        if self.item.integer:
+            values = [int(v) for v in values]
+        return sorted(set(values))
+
+
+def parse_values(text, option, item: Number):
+    """`Values(item)(text)` for library callers: raises UsageError('<option>: ...')."""
+    try:
+        return Values(item)(text)
+    except argparse.ArgumentTypeError as err:
+        raise UsageError(f"{option}: {err}") from None
+
+
+class ChoiceList:
+    """A non-empty comma list of names out of `choices`; returns the list (order kept, no repeats)."""
+
+    def __init__(self, choices):
+        self.choices = tuple(choices)
+
+    def __call__(self, text):
+        names = [c.strip() for c in str(text).split(",") if c.strip()]
+        if not names:
+            raise argparse.ArgumentTypeError(f"empty; choose one or more of {', '.join(self.choices)}")
+        bad = [c for c in names if c not in self.choices]
+        if bad:
+            raise argparse.ArgumentTypeError(f"unknown {bad[0]!r}; choose from {', '.join(self.choices)}")
+        return list(dict.fromkeys(names))
+
+
+def _check_readable_file(path: Path, kind: str):
+    if not path.exists():
+        raise argparse.ArgumentTypeError(f"{kind} not found: {path}")
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{path} is a folder, expected a {kind}")
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(f"{path} is not a regular file, expected a {kind}")
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(1)
+    except OSError as err:
+        raise argparse.ArgumentTypeError(f"{path}: cannot read the {kind} ({err.strerror})") from None
+    if not head:
+        raise argparse.ArgumentTypeError(f"{path}: the {kind} is empty")
+
+
+class InputFile:
+    """An existing, readable, non-empty file. suffixes: allowed name endings (e.g. ('.toml',));
+    reader(path): optional full check that raises ValueError/OSError (message without the path)
+    if the content is not usable. Returns the path as given (str)."""
+
+    def __init__(self, kind="file", suffixes=None, reader=None):
+        self.kind, self.suffixes, self.reader = kind, suffixes, reader
+
+    def __call__(self, text):
+        path = Path(str(text))
+        if not str(text).strip():
+            raise argparse.ArgumentTypeError(f"empty path; expected a {self.kind}")
+        _check_readable_file(path, self.kind)
+        if self.suffixes and not str(path).lower().endswith(tuple(self.suffixes)):
+            raise argparse.ArgumentTypeError(f"{path}: expected a {self.kind} ending in "
+                                             f"{' or '.join(self.suffixes)}")
+        if self.reader is not None:
+            try:
+                self.reader(path)
+            except (ValueError, OSError, UnicodeDecodeError) as err:
+                msg = str(err)
+                if not msg.startswith(str(path)):
+                    msg = f"{path}: {msg}"
+                raise argparse.ArgumentTypeError(msg) from None
+        return str(text)
+
+
+def _read_parameters(path):
+    from model.parameters import load_parameters
+    load_parameters(path)
+
+
+class ParamsFile(InputFile):
+    """A parameter TOML file, read and range-checked (model.parameters.load_parameters) at parse
+    time: the message names the file and the parameter or key inside it and the allowed range."""
+
+    def __init__(self):
+        super().__init__("parameter file (TOML)", None, _read_parameters)
+
+
+class OutputDir:
+    """An output folder: may exist (as a folder) or not; must not be an existing file, no part of
+    its path may be a file, and the nearest existing folder must be writable. Not created here
+    (`make_output_dir` after all checks). Returns the path as given (str)."""
+
+    def __call__(self, text):
+        s = str(text)
+        if not s.strip():
+            raise argparse.ArgumentTypeError("empty path; expected an output folder")
+        path = Path(s)
+        if path.exists() and not path.is_dir():
+            raise argparse.ArgumentTypeError(f"{path} is an existing file, expected an output folder")
+        parent = path
+        while not parent.exists():
+            if parent.parent == parent:
+                break
+            parent = parent.parent
+        if parent.exists() and not parent.is_dir():
+            raise argparse.ArgumentTypeError(f"{path}: {parent} is a file, so the output folder "
+                                             "cannot be created")
+        if parent.exists() and not os.access(parent, os.W_OK | os.X_OK):
+            raise argparse.ArgumentTypeError(f"{path}: folder {parent} is not writable")
+        return s
+
+
+def make_output_dir(path) -> Path:
+    """Create the output folder (and its parents); call it only after every check passed."""
+    p = Path(path)
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+# ----------------------------------------------------------------------------------------------
+# the common quantities: same names, units and ranges in every command
+SPEED = Number("km/h", 0, 400, lo_open=True)
+LOAD = Number("t", 0, 40)
+DURATION = Number("s", 0, 3600, lo_open=True)
+TOLERANCE = Number("-", 0, 1, lo_open=True)
+WORKERS = Number("-", 1, 256, integer=True)
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps the docstring's layout; appends unit, allowed range and default to every option."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if text == argparse.SUPPRESS:
+            return text
+        t = action.type
+        if isinstance(t, (Number, Values)) and t.unit not in ("", "-"):
+            text += f" [{t.unit}]"
+        extra = []
+        if isinstance(t, Values):
+            extra.append(t.describe())
+        elif isinstance(t, Number):
+            extra.append(f"allowed {t.range_text()}")
+        if action.choices is not None and action.metavar is not None:
+            extra.append(f"one of {', '.join(map(str, action.choices))}")
+        if "default" not in text.lower() and action.option_strings:
+            d = action.default
+            if isinstance(action, argparse._StoreTrueAction):
+                extra.append("default: off")
+            elif d is None:
+                extra.append("default: none")
+            elif d is not argparse.SUPPRESS and action.nargs != 0:
+                d = ",".join(map(str, d)) if isinstance(d, (list, tuple)) else d
+                extra.append(f"default: {_fmt(d)}")
+        return "; ".join([text] + extra) if extra else text
+
+
+class Parser(argparse.ArgumentParser):
+    """ArgumentParser with usage `python -m <module>`, one-line errors (exit 2), help with units,
+    ranges and defaults, and the common options (`add_speed`, `add_load`, ...)."""
+
+    def __init__(self, module, doc=None, **kw):
+        self.module = module
+        self.command = module.rsplit(".", 1)[-1]
+        kw.setdefault("formatter_class", HelpFormatter)
+        super().__init__(prog=f"python -m {module}", description=(doc or "").strip() or None, **kw)
+
+    def error(self, message):
+        """One line, exit code 2, no usage dump and no traceback."""
+        message = " ".join(str(message).split())
+        self.exit(2, f"error: {message}\n")
+
+    def add_argument(self, *args, **kw):
+        if kw.get("help") is None and any(a.startswith("-") for a in args if isinstance(a, str)):
+            raise TypeError(f"{self.prog}: option {args[0]} needs help text")
+        return super().add_argument(*args, **kw)
+
+    # -- the common options -----------------------------------------------------------------
+    def add_speed(self, default=50.0, help="rolling speed (roller surface speed)", aliases=()):
+        return self.add_argument("--speed", *aliases, type=SPEED, default=default, help=help)
+
+    def add_load(self, default=10.0, help="rig load on the bogie (vertical force / g)", aliases=()):
+        return self.add_argument("--load", *aliases, type=LOAD, default=default, help=help)
+
+    def add_duration(self, default=10.0, help="simulated time", aliases=()):
+        return self.add_argument("--duration", *aliases, type=DURATION, default=default, help=help)
+
+    def add_params(self, default=None, help=None):
+        if help is None:
+            help = ("parameter file (TOML, checked before any simulation); default: "
+                    + (str(default) if default else "model/y21_boglab.toml"))
+        return self.add_argument("--params", type=ParamsFile(), default=default, help=help,
+                                 metavar="FILE")
+
+    def add_rig(self, default="two-roller", help="rig variant under the front wheelset"):
+        return self.add_argument("--rig", choices=RIGS, default=default, help=help)
+
+    def add_out(self, default=None, help=None):
+        default = default or str(RESULTS / self.command)
+        help = help or "output folder (created after all checks pass)"
+        return self.add_argument("--out", type=OutputDir(), default=default, help=help, metavar="DIR")
+
+    def add_quiet(self):
+        return self.add_argument("--quiet", action="store_true", help="no progress or summary output")
+
+
+def suggest(name, known):
+    """' (did you mean X?)' for a near miss of name among known, else ''."""
+    close = difflib.get_close_matches(name, list(known), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def fail(message, code=2):
+    """Print one line `error: message` and exit (for checks outside a parser)."""
+    sys.stderr.write(f"error: {' '.join(str(message).split())}\n")
+    raise SystemExit(code)
