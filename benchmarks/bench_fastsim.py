@@ -1,6 +1,7 @@
 """Micro-benchmark: FASTSIM (public wrapper, kernel) and hertz_ellipse, microseconds per call.
 
-Run:  python benchmarks/bench_fastsim.py
+    python -m benchmarks.bench_fastsim [--repeats 25]
+
 Median over repeats of batches after warm-up (numba compilation / cache load excluded).
 """
 from __future__ import annotations
@@ -11,9 +12,6 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-
-from contact import hertz  # noqa: E402
-from contact.fastsim import NX_DEFAULT, NY_DEFAULT, fastsim, fastsim_kernel, flexibilities  # noqa: E402
 
 A, B, N, MU, G, NU = 6.304e-3, 12.61e-3, 106.7e3, 0.33, 82e9, 0.28
 
@@ -30,7 +28,18 @@ def per_call_us(fn, batch=2000, repeats=25):
     return statistics.median(samples)
 
 
-def main():
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("benchmarks.bench_fastsim", __doc__)
+    ap.add_argument("--repeats", type=cli.Number("-", 1, 1000, integer=True), default=25,
+                    help="timed batches per function (the median is printed)")
+    return ap
+
+
+def main(argv=None):
+    a = build_parser().parse_args(argv)
+    from contact import hertz
+    from contact.fastsim import NX_DEFAULT, NY_DEFAULT, fastsim, fastsim_kernel, flexibilities
     creep = (1.0e-3, 5.0e-4, 0.3)  # partial slip, spin: a representative hard case
     l1, l2, l3 = flexibilities(A, B, G, NU)
     rows = [
@@ -43,15 +52,16 @@ def main():
         ("hertz_ellipse (memoised shape)", lambda: hertz.hertz_ellipse(0.45, 1.6, 5e4)),
     ]
     for name, fn in rows:
-        print(f"{name:55s} {per_call_us(fn):8.2f} us/call")
+        print(f"{name:55s} {per_call_us(fn, repeats=a.repeats):8.2f} us/call")
 
     def cold():
         hertz._shape.cache_clear()
         hertz.hertz_ellipse(0.45, 1.6, 5e4)
 
     print(f"{'hertz_ellipse (cold: elliptic-integral root solve)':55s} "
-          f"{per_call_us(cold, batch=50, repeats=9):8.2f} us/call")
+          f"{per_call_us(cold, batch=50, repeats=max(1, min(9, a.repeats))):8.2f} us/call")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

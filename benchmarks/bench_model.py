@@ -2,24 +2,33 @@
 engine (Exudyn: trees, connectors, integrator, callbacks) and contact (all contacts of both
 wheelsets, compiled), for the nominal case.
 
-    python -m benchmarks.bench_model [--duration 10] [--speed 50] [--load 10] [--atol 1e-9]
+    python -m benchmarks.bench_model [--duration 10] [--speed 50] [--load 10] [--atol 1e-8]
+                                     [--params FILE]
 """
 from __future__ import annotations
 
-import argparse
+import sys
 import time
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("benchmarks.bench_model", __doc__)
+    ap.add_duration(10.0)
+    ap.add_speed(50.0)
+    ap.add_load(10.0)
+    ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
+                    default=1e-8, help="absolute tolerance of the time integration")
+    ap.add_params()
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--duration", type=float, default=10.0)
-    ap.add_argument("--speed", type=float, default=50.0)
-    ap.add_argument("--load", type=float, default=10.0)
-    ap.add_argument("--atol", type=float, default=1e-8)
-    a = ap.parse_args(argv)
+    a = build_parser().parse_args(argv)
     from model.bogie import BogieModel
+    from model.parameters import load_parameters
     t0 = time.perf_counter()
-    m = BogieModel(speed_kmh=a.speed, load_t=a.load, graphics=False)
+    m = BogieModel(load_parameters(a.params), speed_kmh=a.speed, load_t=a.load, graphics=False)
     t_build = time.perf_counter() - t0
     t0 = time.perf_counter()
     m.static_equilibrium()
@@ -46,5 +55,8 @@ def main(argv=None):
           f"+ engine and callbacks {1e6 * (wall - acc['t']) / n:.1f} µs")
 
 
+    return 0
+
+
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

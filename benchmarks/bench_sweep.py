@@ -1,8 +1,8 @@
 """Benchmark of the speed x load sweep: per-case wall time and real-time factor, parallel
 throughput, and the extrapolated time of the paper's full sweep (275 cases x 10 s).
 
-Run:  python -m benchmarks.bench_sweep [--speeds 10,70,130] [--loads 4,20] [--duration 1]
-                                       [--workers N] [--no-parallel]
+    python -m benchmarks.bench_sweep [--speeds 10,70,130] [--loads 4,20] [--duration 1]
+                                     [--workers N] [--no-parallel]
 
 1. serial, in this process, after a warm-up case (imports, numba cache): each case with its
    wall time split into setup (model build, statics, post-processing) and time integration;
@@ -16,7 +16,6 @@ integration cost per simulated second stays what it was over the measured durati
 """
 from __future__ import annotations
 
-import argparse
 import contextlib
 import io
 import os
@@ -28,24 +27,31 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import numpy as np  # noqa: E402
 
-from scenarios import sweep  # noqa: E402
+from scenarios import cli  # noqa: E402
 
-FULL_SPEEDS = sweep.parse_values(sweep.DEFAULT_SPEEDS, "--speeds")
-FULL_LOADS = sweep.parse_values(sweep.DEFAULT_LOADS, "--loads")
+FULL_SPEEDS = cli.Values(cli.SPEED)("10:130:5")   # the paper's grid (scenarios.sweep defaults)
+FULL_LOADS = cli.Values(cli.LOAD)("0:20:2")
 FULL_DURATION = 10.0
 TARGET_S = 20 * 60
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--speeds", default="10,70,130")
-    ap.add_argument("--loads", default="4,20")
-    ap.add_argument("--duration", type=float, default=1.0)
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+def build_parser():
+    ap = cli.Parser("benchmarks.bench_sweep", __doc__)
+    ap.add_argument("--speeds", type=cli.Values(cli.SPEED), default="10,70,130",
+                    help="speeds of the measured cases")
+    ap.add_argument("--loads", type=cli.Values(cli.LOAD), default="4,20",
+                    help="loads of the measured cases")
+    ap.add_duration(1.0, help="simulated time per measured case")
+    ap.add_argument("--workers", type=cli.WORKERS, default=os.cpu_count() or 1,
+                    help="parallel processes of step 2 (default: the number of cores)")
     ap.add_argument("--no-parallel", action="store_true", help="skip the parallel run (step 2)")
-    a = ap.parse_args(argv)
-    speeds = sweep.parse_values(a.speeds, "--speeds")
-    loads = sweep.parse_values(a.loads, "--loads")
+    return ap
+
+
+def main(argv=None):
+    a = build_parser().parse_args(argv)
+    from scenarios import sweep
+    speeds, loads = a.speeds, a.loads
     cores = os.cpu_count() or 1
     try:
         load1 = os.getloadavg()[0]

@@ -64,12 +64,40 @@ def table_deviation(theta, table_theta, table_dr):
                      np.concatenate((table_dr, table_dr[:1])))
 
 
+MAX_ROUGHNESS = 0.01   # m, |dr| allowed in a roughness table (the contact excitation's bound)
+
+
 def load_roughness(path):
-    """Read a roughness file: two columns, angle (rad) and radius deviation (m); '#' comments."""
-    data = np.loadtxt(path, comments="#", delimiter=None, ndmin=2)
-    if data.shape[1] != 2:
-        raise ValueError(f"roughness file {path}: need two columns (angle rad, dr m), got {data.shape[1]}")
-    th, dr = data[:, 0], data[:, 1]
-    if np.any(np.diff(th) <= 0) or th[0] < 0 or th[-1] >= TWO_PI:
-        raise ValueError(f"roughness file {path}: angles must increase strictly within [0, 2 pi)")
-    return th.astype(float), dr.astype(float)
+    """Read a roughness file: two columns, angle (rad) and radius deviation (m), separated by
+    spaces, tabs or commas; '#' starts a comment. At least two rows, angles strictly increasing
+    within [0, 2 pi), |dr| < MAX_ROUGHNESS. Every error names the file and the line."""
+    th, dr = [], []
+    with open(path, encoding="utf-8") as fh:
+        for n, line in enumerate(fh, 1):
+            text = line.split("#", 1)[0].replace(",", " ").split()
+            if not text:
+                continue
+            if len(text) != 2:
+                raise ValueError(f"roughness file {path}, line {n}: need two columns (angle rad, "
+                                 f"dr m), got {len(text)}")
+            try:
+                a, d = float(text[0]), float(text[1])
+            except ValueError:
+                raise ValueError(f"roughness file {path}, line {n}: not two numbers: "
+                                 f"{line.strip()!r}") from None
+            if not (math.isfinite(a) and math.isfinite(d)):
+                raise ValueError(f"roughness file {path}, line {n}: values must be finite")
+            if not 0.0 <= a < TWO_PI:
+                raise ValueError(f"roughness file {path}, line {n}: angle {a:g} rad outside [0, 2 pi)")
+            if th and a <= th[-1]:
+                raise ValueError(f"roughness file {path}, line {n}: angle {a:g} rad does not "
+                                 f"increase (previous {th[-1]:g} rad)")
+            if not abs(d) < MAX_ROUGHNESS:
+                raise ValueError(f"roughness file {path}, line {n}: dr = {d:g} m outside "
+                                 f"(-{MAX_ROUGHNESS:g}, {MAX_ROUGHNESS:g}) m")
+            th.append(a)
+            dr.append(d)
+    if len(th) < 2:
+        raise ValueError(f"roughness file {path}: need at least two rows (angle rad, dr m), "
+                         f"got {len(th)}")
+    return np.array(th, dtype=float), np.array(dr, dtype=float)

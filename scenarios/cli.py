@@ -17,7 +17,7 @@ What a command gets from this module:
   `ChoiceList` (comma list of names), `InputFile` (exists, is a file, readable, not empty,
   optionally parsed), `ParamsFile` (a parameter TOML read and range-checked by
   model.parameters, the message names the file and the parameter), `OutputDir` (not an
-  existing file, inside a writable folder; not created).
+  existing file, inside a writable folder; not created), `OutputFile`.
 * The same names for the same things: ``--speed`` (km/h), ``--load`` (t), ``--duration`` (s),
   ``--params``, ``--rig``, ``--out`` (default ``results/<command>``), ``--quiet``; see the
   ``add_*`` methods of `Parser`.
@@ -269,6 +269,27 @@ class OutputDir:
         return s
 
 
+class OutputFile:
+    """A file to be written: not an existing folder, its folder exists (or is a valid OutputDir)
+    and is writable. suffixes: allowed name endings. Not created here. Returns the path (str)."""
+
+    def __init__(self, kind="output file", suffixes=None):
+        self.kind, self.suffixes = kind, suffixes
+
+    def __call__(self, text):
+        s = str(text)
+        if not s.strip():
+            raise argparse.ArgumentTypeError(f"empty path; expected a {self.kind}")
+        path = Path(s)
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{path} is a folder, expected a {self.kind}")
+        if self.suffixes and not s.lower().endswith(tuple(self.suffixes)):
+            raise argparse.ArgumentTypeError(f"{path}: expected a {self.kind} ending in "
+                                             f"{' or '.join(self.suffixes)}")
+        OutputDir()(str(path.parent))
+        return s
+
+
 def make_output_dir(path) -> Path:
     """Create the output folder (and its parents); call it only after every check passed."""
     p = Path(path)
@@ -294,7 +315,8 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
             return text
         t = action.type
         if isinstance(t, (Number, Values)) and t.unit not in ("", "-"):
-            text += f" [{t.unit}]"
+            i = text.find(" (default")          # the unit goes before "(default: ...)"
+            text = f"{text} [{t.unit}]" if i < 0 else f"{text[:i]} [{t.unit}]{text[i:]}"
         extra = []
         if isinstance(t, Values):
             extra.append(t.describe())

@@ -16,7 +16,6 @@ into --out (default results/contact_patches) and prints semi-axes, areas and pea
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -103,8 +102,8 @@ def _pressure(patch, x, y):
 
 def run(load=10.0, out="results/contact_patches", params=None, quiet=False):
     data = compute(load, params)
-    outdir = Path(out)
-    outdir.mkdir(parents=True, exist_ok=True)
+    from scenarios.cli import make_output_dir
+    outdir = make_output_dir(out)
     png = outdir / "contact_patches.png"
     plot(data, png, data["young_Pa"], data["poisson"])
     data["figure"] = png.name
@@ -123,16 +122,21 @@ def run(load=10.0, out="results/contact_patches", params=None, quiet=False):
     return data
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.contact_patches", __doc__)
+    ap.add_load(10.0)
+    ap.add_params()
+    ap.add_out()
+    ap.add_quiet()
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description="Figure 9: contact patches on the rail and on the rollers")
-    ap.add_argument("--load", type=float, default=10.0, help="rig load in t (default 10)")
-    ap.add_argument("--params", default=None, help="parameter TOML (default model/y21_boglab.toml)")
-    ap.add_argument("--out", default="results/contact_patches", help="output directory")
-    a = ap.parse_args(argv)
-    if not a.load >= 0:
-        ap.error(f"--load must be >= 0 t, got {a.load}")
-    return run(a.load, a.out, a.params)
+    a = build_parser().parse_args(argv)
+    run(a.load, a.out, a.params, quiet=a.quiet)
+    return 0
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    sys.exit(main(sys.argv[1:]))

@@ -1,8 +1,9 @@
-"""Axle-box acceleration with and without a surface defect (issue: excitations).
+"""Axle-box acceleration with and without a surface defect (roller out-of-roundness, wheel flat,
+roughness).
 
     python -m scenarios.defects --defect {eccentricity,polygon,flat,roughness} [--amplitude M]
         [--order N] [--flat-depth M --flat-length M] [--roughness FILE] [--speed 50] [--load 10]
-        [--duration 2] [--out results/defects]
+        [--duration 2] [--params FILE] [--out results/defects]
 
 The defect sits on the front-left roller (eccentricity, polygonisation, roughness) or on the
 front-left wheel (flat). Figure: acceleration of ab1L and its PSD with and without the defect,
@@ -10,7 +11,6 @@ the roller and wheel rotation orders at the speed marked.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -99,26 +99,53 @@ def run(defect="eccentricity", speed=50.0, load=10.0, duration=2.0, out="results
     return summary, results
 
 
+DEFECTS = ("eccentricity", "polygon", "flat", "roughness")
+
+
+def _read_roughness(path):
+    from contact.irregularities import load_roughness
+    load_roughness(path)
+
+
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.defects", __doc__)
+    ap.add_argument("--defect", default="eccentricity", choices=DEFECTS,
+                    help="eccentricity / polygon of the front-left roller, a flat on the "
+                         "front-left wheel, or a roughness profile of the front-left roller")
+    ap.add_argument("--amplitude", type=cli.Number("m", 0, 0.01, lo_open=True, hi_open=True),
+                    default=5e-6, help="radius deviation of the eccentricity or polygon (for the "
+                                       "synthetic roughness: of its lowest harmonic)")
+    ap.add_argument("--order", type=cli.Number("-", 1, 200, integer=True), default=3,
+                    help="number of lobes of the polygon (--defect polygon)")
+    ap.add_argument("--flat-depth", type=cli.Number("m", 0, 0.005, lo_open=True, hi_open=True),
+                    default=0.5e-3, help="depth of the wheel flat (--defect flat)")
+    ap.add_argument("--flat-length", type=cli.Number("m", 0, 0.2, lo_open=True, hi_open=True),
+                    default=0.05, help="length of the wheel flat along the tread (--defect flat)")
+    ap.add_argument("--roughness", type=cli.InputFile("roughness file", reader=_read_roughness),
+                    default=None, metavar="FILE",
+                    help="roughness profile for --defect roughness: two columns, angle [rad] in "
+                         "[0, 2 pi) increasing, radius deviation [m]; '#' comments (default: a "
+                         "synthetic profile, harmonics 2..60 with amplitude --amplitude / n)")
+    ap.add_speed(50.0)
+    ap.add_load(10.0)
+    ap.add_duration(2.0, help="simulated time of each run (with and without the defect)")
+    ap.add_params()
+    ap.add_out()
+    ap.add_quiet()
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--defect", default="eccentricity", choices=["eccentricity", "polygon", "flat", "roughness"])
-    ap.add_argument("--amplitude", type=float, default=5e-6, help="m, radius deviation")
-    ap.add_argument("--order", type=int, default=3, help="polygon order")
-    ap.add_argument("--flat-depth", type=float, default=0.5e-3)
-    ap.add_argument("--flat-length", type=float, default=0.05)
-    ap.add_argument("--roughness", default=None, help="file: angle (rad), dr (m)")
-    ap.add_argument("--speed", type=float, default=50.0)
-    ap.add_argument("--load", type=float, default=10.0)
-    ap.add_argument("--duration", type=float, default=2.0)
-    ap.add_argument("--params", default=None)
-    ap.add_argument("--out", default="results/defects")
+    ap = build_parser()
     a = ap.parse_args(argv)
-    try:
-        run(a.defect, a.speed, a.load, a.duration, a.out, a.params, amplitude=a.amplitude,
-            order=a.order, flat_depth=a.flat_depth, flat_length=a.flat_length, roughness=a.roughness)
-    except (ValueError, FileNotFoundError) as err:
-        ap.exit(2, f"error: {err}\n")
+    if a.roughness is not None and a.defect != "roughness":
+        ap.error(f"argument --roughness: only used with --defect roughness, not --defect {a.defect}")
+    run(a.defect, a.speed, a.load, a.duration, a.out, a.params, quiet=a.quiet,
+        amplitude=a.amplitude, order=a.order, flat_depth=a.flat_depth,
+        flat_length=a.flat_length, roughness=a.roughness)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

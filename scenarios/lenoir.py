@@ -9,7 +9,6 @@ axle-box motion, plots the friction force and the equivalent damping F / u_t ove
 """
 from __future__ import annotations
 
-import argparse
 import json
 import re
 import sys
@@ -67,21 +66,30 @@ def run(load=10.0, amplitude=1e-3, frequency=7.7, kappa=0.10, out="results/lenoi
     return summary
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.lenoir", __doc__)
+    ap.add_load(10.0)
+    ap.add_argument("--amplitude", type=cli.Number("m", 0, 0.05, lo_open=True), default=1e-3,
+                    help="amplitude of the imposed vertical axle-box motion")
+    ap.add_argument("--frequency", type=cli.Number("Hz", 0, 1000, lo_open=True), default=7.7,
+                    help="frequency of the imposed motion (7.7 Hz: the primary bounce mode)")
+    ap.add_argument("--kappa", type=cli.Number("-", 0, 1, lo_open=True, hi_open=True), default=0.10,
+                    help="Lenoir friction force / vertical box load")
+    ap.add_params()
+    ap.add_out()
+    ap.add_argument("--write-params", action="store_true",
+                    help="write the energy-equivalent damping as c_eq (source calibrated) into "
+                         "the parameter file (--params, default model/y21_boglab.toml)")
+    ap.add_quiet()
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--load", type=float, default=10.0)
-    ap.add_argument("--amplitude", type=float, default=1e-3, help="axle-box vertical amplitude (m)")
-    ap.add_argument("--frequency", type=float, default=7.7, help="Hz (primary bounce)")
-    ap.add_argument("--kappa", type=float, default=0.10, help="friction force / vertical load")
-    ap.add_argument("--params", default=None)
-    ap.add_argument("--out", default="results/lenoir")
-    ap.add_argument("--write-params", action="store_true")
-    a = ap.parse_args(argv)
-    try:
-        run(a.load, a.amplitude, a.frequency, a.kappa, a.out, a.params, a.write_params)
-    except ValueError as err:
-        ap.exit(2, f"error: {err}\n")
+    a = build_parser().parse_args(argv)
+    run(a.load, a.amplitude, a.frequency, a.kappa, a.out, a.params, a.write_params, quiet=a.quiet)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -1,6 +1,7 @@
 """Modes of the linearized Exudyn model at the static (steady-rolling) equilibrium.
 
-    python -m scenarios.modes --out DIR [--speed 50 --load 10 --params FILE]
+    python -m scenarios.modes [--out results/modes] [--speed 50] [--load 10] [--params FILE]
+                              [--no-grid]
 
 Writes DIR/modes.csv and DIR/modes.md (natural frequency |lambda|/2pi, damping ratio, dominant
 coordinates by modal kinetic energy, for every eigenvalue of (M, D, K); overdamped roots have
@@ -10,7 +11,6 @@ differences of the right-hand side, contact user functions included).
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import sys
 import time
@@ -37,14 +37,21 @@ def model_modes(params, speed, load):
     return out
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", default="modes_out")
-    ap.add_argument("--speed", type=float, default=50.0)
-    ap.add_argument("--load", type=float, default=10.0)
-    ap.add_argument("--params", default=None)
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.modes", __doc__)
+    ap.add_out()
+    ap.add_speed(50.0, help="rolling speed of the single linearisation (the grid uses "
+                            + ", ".join(f"{v:g}" for v in SPEEDS) + " km/h)")
+    ap.add_load(10.0, help="rig load of the single linearisation (the grid uses "
+                           + ", ".join(f"{v:g}" for v in LOADS) + " t)")
+    ap.add_params()
     ap.add_argument("--no-grid", action="store_true", help="skip the speed x load grid")
-    a = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None):
+    a = build_parser().parse_args(argv)
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

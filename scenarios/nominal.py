@@ -1,22 +1,39 @@
 """The paper's nominal case: 50 km/h, 10 t, 10 s on the two-roller rig (Figures 10-15).
 
-    python -m scenarios.nominal [--speed 50] [--load 10] [--duration 10] [--params FILE] [--out DIR]
+    python -m scenarios.nominal [--speed 50] [--load 10] [--duration 10] [--params FILE]
+        [--rig two-roller] [--out results/nominal] [--solver converged|paper] [--rtol R]
+        [--atol A] [--start equilibrium|reference]
 
-Writes timeseries.npz, summary.json and fig10..fig15 PNGs into --out (default results/nominal).
+Starts from the static equilibrium plus the default perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad)
+and writes into --out: summary.json, timeseries.npz, the figures fig10..fig15 (PNG), the Exudyn
+solution file solution.txt and static snapshots of the model at equilibrium. A diverging run is
+reported with its time and state (exit code 3) and nothing is written.
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
+SOLVERS = ("converged", "paper")
+STARTS = ("equilibrium", "reference")
+DEFAULT_ATOL = {"converged": 1e-8, "paper": 1e-6}
+
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
-        atol=1e-8, f_out=5000.0, quiet=False):
+        atol=1e-8, f_out=5000.0, quiet=False, solver="converged", rtol=1e-3, start="equilibrium"):
+    """Simulate one case and write its results into out; returns the summary dict.
+
+    solver / rtol / start: the step-size control and the initial state (see SOLVERS, STARTS).
+    This version integrates with the converged solver from the equilibrium start only."""
+    if solver not in SOLVERS or start not in STARTS:
+        raise ValueError(f"solver must be one of {', '.join(SOLVERS)} and start one of "
+                         f"{', '.join(STARTS)}, got {solver!r}, {start!r}")
+    if (solver, start) != ("converged", "equilibrium") or rtol != 1e-3:
+        raise NotImplementedError("only solver='converged', rtol=1e-3, start='equilibrium' are "
+                                  "implemented in this version of scenarios.nominal.run")
     from model.bogie import BogieModel, STATE_NAMES, NDOF
     from model.parameters import load_parameters
     from model import postprocess as pp
@@ -88,31 +105,45 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     return summary
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.nominal", __doc__)
+    ap.add_speed(50.0)
+    ap.add_load(10.0)
+    ap.add_duration(10.0)
+    ap.add_params()
+    ap.add_rig()
+    ap.add_out()
+    ap.add_argument("--solver", choices=SOLVERS, default="converged",
+                    help="time integration: 'converged' = DOPRI5 with the step capped inside its "
+                         "stability region (results independent of the tolerance); 'paper' = "
+                         "the paper's MATLAB ode45 step-size control")
+    ap.add_argument("--rtol", type=cli.TOLERANCE, default=1e-3,
+                    help="relative tolerance of the step-size control")
+    ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
+                    default=None,
+                    help="absolute tolerance of the step-size control on every coordinate and "
+                         "velocity (default: 1e-8 with --solver converged, 1e-6 with --solver paper)")
+    ap.add_argument("--start", choices=STARTS, default="equilibrium",
+                    help="initial state: 'equilibrium' = static equilibrium plus the default "
+                         "perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad); 'reference' = the initial "
+                         "state of the reference solution")
+    ap.add_quiet()
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--speed", type=float, default=50.0, help="km/h, (0, 400]")
-    ap.add_argument("--load", type=float, default=10.0, help="t, [0, 40]")
-    ap.add_argument("--duration", type=float, default=10.0, help="s, > 0")
-    ap.add_argument("--params", default=None, help="parameter TOML (default model/y21_boglab.toml)")
-    ap.add_argument("--out", default="results/nominal")
-    ap.add_argument("--rig", default="two-roller",
-                    choices=["two-roller", "one-roller", "both-driven", "track"])
-    ap.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance, > 0")
-    ap.add_argument("--quiet", action="store_true")
+    ap = build_parser()
     a = ap.parse_args(argv)
-    if not a.duration > 0:
-        ap.exit(2, f"error: --duration must be > 0 s, got {a.duration}\n")
+    atol = a.atol if a.atol is not None else DEFAULT_ATOL[a.solver]
     from model.solver import DivergenceError
     try:
-        run(a.speed, a.load, a.duration, a.params, a.out, a.rig, a.atol, quiet=a.quiet)
-    except (ValueError, FileNotFoundError) as err:
-        msg = str(err).replace("speed_kmh", "--speed (speed_kmh)").replace("load_t", "--load (load_t)")
-        ap.exit(2, f"error: {msg}\n")
+        run(a.speed, a.load, a.duration, a.params, a.out, a.rig, atol=atol, quiet=a.quiet,
+            solver=a.solver, rtol=a.rtol, start=a.start)
     except DivergenceError as err:
         ap.exit(3, f"error: {err}\nno results written\n")
     return 0
 
 
 if __name__ == "__main__":
-    t0 = time.perf_counter()
     sys.exit(main())

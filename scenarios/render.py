@@ -1,12 +1,12 @@
-"""Headless pictures of a run: PNG frames, GIF animation, static snapshot, STL / VTK export (issue #6).
+"""Headless pictures of a run: PNG frames, GIF animation, static snapshot, STL / VTK export.
 
-    python -m scenarios.render RUN_FOLDER [--magnification 1000] [--cameras side,front,iso]
+    python -m scenarios.render [RUN_FOLDER] [--magnification 1000] [--cameras side,front,iso]
         [--start 0] [--end 1] [--interval 0.02] [--fps 25] [--size 800x600] [--no-gif]
         [--stl] [--vtk] [--run --duration 1 --speed 50 --load 10 --rig two-roller]
 
-RUN_FOLDER holds timeseries.npz and summary.json of a scenario run (scenarios.nominal); with
---run a short case is first simulated into RUN_FOLDER. The pictures are drawn by Exudyn's software
-raytracer, which needs neither a display nor OpenGL. Every coordinate's deviation from the static
+RUN_FOLDER (default results/nominal) holds timeseries.npz and summary.json of a scenario run
+(scenarios.nominal); with --run a short case is first simulated into RUN_FOLDER. The pictures
+are drawn by Exudyn's software raytracer, which needs neither a display nor OpenGL. Every coordinate's deviation from the static
 equilibrium is multiplied by the magnification before it is drawn (the motions are micrometres);
 the factor is printed on every picture. Output (in RUN_FOLDER/render unless --out):
 frames/<camera>_NNNN.png, <camera>.gif, static_<camera>.png (equilibrium, magnification 1),
@@ -484,45 +484,89 @@ def run_case(folder, duration=1.0, speed=50.0, load=10.0, rig="two-roller", para
     return solution_from_timeseries(folder)
 
 
-def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0],
-                                 formatter_class=argparse.RawDescriptionHelpFormatter,
-                                 epilog="cameras: " + "; ".join(f"{k}: {v['text']}" for k, v in CAMERAS.items()))
-    ap.add_argument("folder", help="run folder with timeseries.npz and summary.json")
-    ap.add_argument("--out", default=None, help="output folder (default RUN_FOLDER/render)")
-    ap.add_argument("--magnification", type=float, default=1000.0,
-                    help="factor on every coordinate's deviation from equilibrium (default 1000)")
-    ap.add_argument("--cameras", default="side,front,iso", help=f"comma list of {', '.join(CAMERAS)}")
-    ap.add_argument("--start", type=float, default=0.0, help="first frame time, s")
-    ap.add_argument("--end", type=float, default=None, help="last frame time, s (default end of run)")
-    ap.add_argument("--interval", type=float, default=0.02, help="simulated time between frames, s")
-    ap.add_argument("--fps", type=float, default=25.0, help="GIF playback frames per second")
-    ap.add_argument("--size", default="800x600", help="image size WIDTHxHEIGHT in pixels")
-    ap.add_argument("--no-gif", action="store_true")
+def build_parser():
+    from scenarios import cli
+
+    def size_type(text):
+        try:
+            return parse_size(text)
+        except ValueError as err:
+            raise argparse.ArgumentTypeError(str(err)) from None
+
+    ap = cli.Parser("scenarios.render", __doc__,
+                    epilog="cameras:\n" + "\n".join(f"  {k:7s} {v['text']}" for k, v in CAMERAS.items()))
+    ap.add_argument("folder", nargs="?", default="results/nominal", metavar="RUN_FOLDER",
+                    help="run folder with timeseries.npz and summary.json (written by "
+                         "scenarios.nominal, or by --run)")
+    ap.add_argument("--out", type=cli.OutputDir(), default=None, metavar="DIR",
+                    help="output folder (default: RUN_FOLDER/render)")
+    ap.add_argument("--magnification", type=cli.Number("-", 0, 1e6, lo_open=True), default=1000.0,
+                    help="factor on every coordinate's deviation from equilibrium")
+    ap.add_argument("--cameras", type=cli.ChoiceList(CAMERAS), default="side,front,iso",
+                    help=f"comma list of {', '.join(CAMERAS)} (see below)")
+    ap.add_argument("--start", type=cli.Number("s", 0), default=0.0, help="time of the first frame")
+    ap.add_argument("--end", type=cli.Number("s", 0, lo_open=True), default=None,
+                    help="time of the last frame (default: end of the run)")
+    ap.add_argument("--interval", type=cli.Number("s", 0, lo_open=True), default=0.02,
+                    help="simulated time between frames")
+    ap.add_argument("--fps", type=cli.Number("1/s", 0, 1000, lo_open=True), default=25.0,
+                    help="animation playback frames per second")
+    ap.add_argument("--size", type=size_type, default="800x600",
+                    help=f"image size WIDTHxHEIGHT in pixels, 16 to {MAX_SIZE} per side")
+    ap.add_argument("--no-gif", action="store_true", help="no GIF animation (frames only)")
     ap.add_argument("--no-arrows", action="store_true", help="omit the contact force arrows")
     ap.add_argument("--no-static", action="store_true", help="omit the static snapshots")
     ap.add_argument("--stl", action="store_true", help="export the static geometry as scene.stl")
     ap.add_argument("--vtk", action="store_true", help="export a VTK time series (ParaView)")
-    ap.add_argument("--run", action="store_true", help="first simulate a case into RUN_FOLDER")
-    ap.add_argument("--duration", type=float, default=1.0, help="with --run: simulated time, s")
-    ap.add_argument("--speed", type=float, default=50.0, help="with --run: km/h")
-    ap.add_argument("--load", type=float, default=10.0, help="with --run: t")
-    ap.add_argument("--rig", default="two-roller", choices=["two-roller", "one-roller", "both-driven", "track"])
-    ap.add_argument("--params", default=None)
-    ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--run", action="store_true",
+                    help="first simulate a case into RUN_FOLDER (scenarios.nominal with --duration, "
+                         "--speed, --load, --rig, --params)")
+    ap.add_duration(1.0, help="with --run: simulated time")
+    ap.add_speed(50.0, help="with --run: rolling speed")
+    ap.add_load(10.0, help="with --run: rig load")
+    ap.add_rig(help="with --run: rig variant")
+    ap.add_params(help="with --run: parameter file (TOML; default: model/y21_boglab.toml)")
+    ap.add_quiet()
+    return ap
+
+
+def main(argv=None):
+    from scenarios import cli
+    ap = build_parser()
     a = ap.parse_args(argv)
-    try:
-        size = parse_size(a.size)
-        cameras = parse_cameras(a.cameras)
-        check_magnification(a.magnification)
-        if a.run:
-            if not a.quiet:
-                print(f"simulating {a.duration:g} s into {a.folder} ...", file=sys.stderr)
+    size, cameras = a.size, a.cameras
+    if a.run:
+        try:
+            cli.OutputDir()(a.folder)
+        except argparse.ArgumentTypeError as err:
+            ap.error(f"argument RUN_FOLDER: {err}")
+        t_end = a.duration
+    else:
+        folder = Path(a.folder)
+        if not folder.is_dir():
+            ap.error(f"argument RUN_FOLDER: {folder} is not a folder; expected a run folder with "
+                     "timeseries.npz (python -m scenarios.nominal --out RUN_FOLDER), or use --run")
+        try:
+            t_end = float(load_timeseries(folder)["t"][-1])
+        except FileNotFoundError as err:
+            ap.error(f"argument RUN_FOLDER: {err}")
+        except (ValueError, OSError, KeyError) as err:
+            ap.error(f"argument RUN_FOLDER: {folder / 'timeseries.npz'} is not a readable run "
+                     f"time series ({err})")
+    end = t_end if a.end is None else a.end
+    if not a.start < end <= t_end + 1e-9:
+        ap.error(f"arguments --start/--end: need 0 <= start < end <= {t_end:g} s (the end of the "
+                 f"run), got start {a.start:g} s, end {end:g} s")
+    if a.run:
+        if not a.quiet:
+            print(f"simulating {a.duration:g} s into {a.folder} ...", file=sys.stderr)
+        from model.solver import DivergenceError
+        try:
             run_case(a.folder, a.duration, a.speed, a.load, a.rig, a.params)
-        w = render_folder(a.folder, a.out, a.magnification, cameras, a.start, a.end, a.interval, a.fps,
-                          size, not a.no_gif, a.stl, a.vtk, not a.no_static, not a.no_arrows, a.quiet)
-    except (ValueError, FileNotFoundError) as err:
-        ap.exit(2, f"error: {err}\n")
+        except DivergenceError as err:
+            ap.exit(3, f"error: {err}\nno results written\n")
+    w = render_folder(a.folder, a.out, a.magnification, cameras, a.start, a.end, a.interval, a.fps,
+                      size, not a.no_gif, a.stl, a.vtk, not a.no_static, not a.no_arrows, a.quiet)
     if not a.quiet:
         print(f"wrote {len(w['frames'])} frames ({w['seconds_per_frame']:.2f} s per frame), "
               f"GIFs: {', '.join(w['gif']) or '-'}; static: {', '.join(w['static']) or '-'}"

@@ -1,12 +1,15 @@
-"""The nominal case on each rig variant, side by side (issue: rig variants).
+"""The nominal case on each rig variant, side by side.
 
-    python -m scenarios.rigs [--speed 50] [--load 10] [--duration 2] [--out results/rigs]
+    python -m scenarios.rigs [--speed 50] [--load 10] [--duration 2] [--params FILE]
+                             [--out results/rigs]
 
-Writes rigs.csv / rigs.md (axle-box RMS, PSD peaks, front/rear ratio per rig) and rigs.png.
+Runs the same case on every rig variant (two-roller: the BOGLAB cradle; one-roller: one roller
+under each front wheel; both-driven: both wheelsets on two-roller cradles; track: the front
+wheelset rolling on a rail) and writes rigs.csv / rigs.md (axle-box RMS, PSD peaks, front/rear ratio per rig)
+and rigs.png into --out.
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import sys
 from pathlib import Path
@@ -78,19 +81,23 @@ def run(speed=50.0, load=10.0, duration=2.0, out="results/rigs", params=None, qu
     return rows
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.rigs", __doc__)
+    ap.add_speed(50.0)
+    ap.add_load(10.0)
+    ap.add_duration(2.0, help="simulated time per rig")
+    ap.add_params()
+    ap.add_out()
+    ap.add_quiet()
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--speed", type=float, default=50.0)
-    ap.add_argument("--load", type=float, default=10.0)
-    ap.add_argument("--duration", type=float, default=2.0)
-    ap.add_argument("--params", default=None)
-    ap.add_argument("--out", default="results/rigs")
-    a = ap.parse_args(argv)
-    try:
-        run(a.speed, a.load, a.duration, a.out, a.params)
-    except ValueError as err:
-        ap.exit(2, f"error: {err}\n")
+    a = build_parser().parse_args(argv)
+    run(a.speed, a.load, a.duration, a.out, a.params, quiet=a.quiet)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

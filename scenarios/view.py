@@ -1,16 +1,15 @@
 """Interactive replay of a run in Exudyn's SolutionViewer (needs a display with OpenGL).
 
-    python -m scenarios.view RUN_FOLDER [--magnification 1000] [--rate 200]
+    python -m scenarios.view [RUN_FOLDER] [--magnification 1000] [--rate 200]
 
-RUN_FOLDER holds timeseries.npz and summary.json (scenarios.nominal). The Exudyn solution file
-RUN_FOLDER/solution.txt is written from timeseries.npz if missing (about --rate rows per second);
+RUN_FOLDER (default results/nominal) holds timeseries.npz and summary.json (scenarios.nominal).
+The Exudyn solution file RUN_FOLDER/solution.txt is written from timeseries.npz if missing (about --rate rows per second);
 it loads with exudyn.utilities.LoadSolutionFile. The deviations from the static equilibrium are
 magnified by --magnification in the replay (the file itself holds the true coordinates).
 Without a display use `python -m scenarios.render RUN_FOLDER` (headless raytracer).
 """
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from pathlib import Path
@@ -40,12 +39,21 @@ def load_solution(folder, rate=200.0, magnification=1.0, q_static=None):
     return sol
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("scenarios.view", __doc__)
+    ap.add_argument("folder", nargs="?", default="results/nominal", metavar="RUN_FOLDER",
+                    help="run folder with timeseries.npz and summary.json (written by "
+                         "scenarios.nominal)")
+    ap.add_argument("--magnification", type=cli.Number("-", 0, 1e6, lo_open=True), default=1000.0,
+                    help="factor on every coordinate's deviation from equilibrium in the replay")
+    ap.add_argument("--rate", type=cli.Number("1/s", 1, 100000), default=200.0,
+                    help="rows per simulated second when solution.txt is written from timeseries.npz")
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("folder", help="run folder with timeseries.npz and summary.json")
-    ap.add_argument("--magnification", type=float, default=1000.0,
-                    help="factor on the deviation from equilibrium (default 1000)")
-    ap.add_argument("--rate", type=float, default=200.0, help="rows per second when writing solution.txt")
+    ap = build_parser()
     a = ap.parse_args(argv)
     from scenarios import render
     try:

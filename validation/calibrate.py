@@ -1,6 +1,6 @@
-"""Calibration of the estimated parameters against the paper's published figures (issue #8).
+"""Calibration of the estimated parameters against the paper's published figures.
 
-    python -m validation.calibrate --out DIR [--write model/y21_boglab_calibrated.toml]
+    python -m validation.calibrate [--out results/calibrate] [--write model/y21_boglab_calibrated.toml]
                                    [--params model/y21_boglab.toml] [--max-nfev 20] [--starts 5]
                                    [--no-sensitivity] [--check-run 1.0]
 
@@ -60,7 +60,6 @@ every changed value source = "calibrated" with a note naming the objective and t
 """
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
@@ -348,7 +347,7 @@ def write_toml(base_file, values, out_file, objective_note):
         note = f"{objective_note}; was {m.group(2).strip()} (estimate: {old})"
         text = text[:m.start()] + f'{m.group(1)}{_fmt(v)}{m.group(3)}"calibrated"{m.group(4)}"{note}"' \
             + text[m.end():]
-    header = ("# CALIBRATED parameter set (issue #8), produced by\n#   " + COMMAND + "\n"
+    header = ("# CALIBRATED parameter set, produced by\n#   " + COMMAND + "\n"
               "# from model/y21_boglab.toml (the reconstructed estimates, kept as the other set).\n"
               "# Calibrated entries carry source = \"calibrated\" and name the objective.\n")
     Path(out_file).write_text(header + text)
@@ -405,17 +404,32 @@ def check_run(params, duration, log=print):
             "rms_front": f, "rms_rear": r, "ratio": f / r, "wall_time_s": res["stats"]["wall_time_s"]}
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("validation.calibrate", __doc__)
+    ap.add_out()
+    ap.add_params(default=None, help="starting (estimate) parameter set (TOML); default: "
+                                     "model/y21_boglab.toml")
+    ap.add_argument("--write", type=cli.OutputFile("parameter file (TOML)", (".toml",)),
+                    default=None, metavar="FILE",
+                    help="write the calibrated parameter set (TOML) to this file (default: none)")
+    ap.add_argument("--max-nfev", type=cli.Number("-", 1, 10000, integer=True), default=20,
+                    help="model evaluations per start (least_squares max_nfev; each Jacobian "
+                         "costs 13 more evaluations)")
+    ap.add_argument("--starts", type=cli.Number("-", 1, 1000, integer=True), default=5,
+                    help="optimiser starts: 1 = from the estimates only; more: seeded random "
+                         "starts in the parameter box as well")
+    ap.add_argument("--no-sensitivity", action="store_true",
+                    help="skip the sensitivity table at the calibrated point")
+    ap.add_argument("--check-run", type=cli.Number("s", 0, 3600), default=0.0,
+                    help="length of the nonlinear check run at the calibrated point (0 = none)")
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--params", default=str(DEFAULT_PARAMS), help="starting (estimate) set")
-    ap.add_argument("--write", default=None, help="write the calibrated TOML here")
-    ap.add_argument("--max-nfev", type=int, default=20,
-                    help="per start (least_squares nfev; each Jacobian costs 13 more evaluations)")
-    ap.add_argument("--starts", type=int, default=5, help="1 = estimates only; more: corner starts")
-    ap.add_argument("--no-sensitivity", action="store_true")
-    ap.add_argument("--check-run", type=float, default=0.0, help="nonlinear check run length (s)")
-    a = ap.parse_args(argv)
+    a = build_parser().parse_args(argv)
+    if a.params is None:
+        a.params = str(DEFAULT_PARAMS)
     from model.parameters import load_parameters
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -483,7 +497,7 @@ def main(argv=None):
         "sensitivity": sens,
     }
     (out / "calibration.json").write_text(json.dumps(report, indent=2, default=float))
-    md = ["# Calibration (issue #8)", "", f"Command: `{' '.join(['python -m validation.calibrate'] + (argv or sys.argv[1:]))}`", "",
+    md = ["# Calibration of the estimated parameters", "", f"Command: `{' '.join(['python -m validation.calibrate'] + (argv or sys.argv[1:]))}`", "",
           "| target | paper | estimates | calibrated |", "|---|---|---|---|",
           f"| mode near 162.6 Hz | 162.6 Hz | {t0['mode_162']:.2f} Hz ({ev0['mode_162']['dominant']}) | "
           f"{t1['mode_162']:.2f} Hz ({ev1['mode_162']['dominant']}) |",
@@ -502,7 +516,7 @@ def main(argv=None):
                f"(linear: {t1['ratio']:.3g})."]
     (out / "calibration.md").write_text("\n".join(md) + "\n")
     if a.write:
-        note = (f"calibrated (issue #8): modal targets 162.6 Hz / 284 Hz at 50 km/h, 10 t (+ front/rear "
+        note = (f"calibrated: modal targets 162.6 Hz / 284 Hz at 50 km/h, 10 t (+ front/rear "
                 f"transient RMS ratio 20, weight {W_RATIO}); command: {COMMAND}")
         write_toml(a.params, changed, a.write, note)
         load_parameters(a.write)  # validates

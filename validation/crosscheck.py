@@ -1,6 +1,7 @@
 """Cross-check of the Exudyn model (model/) against the hand-derived reference ODE.
 
-    python -m validation.crosscheck --duration 1 --out DIR [--speed 50 --load 10 --params FILE]
+    python -m validation.crosscheck [--duration 1] [--out results/crosscheck] [--speed 50] [--load 10]
+                                    [--params FILE] [--atol A] [--f-out 5000]
 
 Comparisons (tolerances in TOL, all written to DIR/crosscheck.json with "passed"):
 
@@ -27,7 +28,6 @@ Exit status 0 if everything passed, 1 otherwise (the JSON is written in both cas
 """
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -200,7 +200,7 @@ def _plots(out, t, re, rr, names, coords, skip):
     plt.close(fig)
 
 
-def run(duration=1.0, out="crosscheck_out", speed=50.0, load=10.0, params=None, atol=None,
+def run(duration=1.0, out="results/crosscheck", speed=50.0, load=10.0, params=None, atol=None,
         f_out=5000.0):
     from model.bogie import STATE_NAMES, BogieModel
     from model.parameters import load_parameters
@@ -250,17 +250,24 @@ def run(duration=1.0, out="crosscheck_out", speed=50.0, load=10.0, params=None, 
     return report
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("validation.crosscheck", __doc__)
+    ap.add_argument("--duration", type=cli.Number("s", 0.05, 3600), default=1.0,
+                    help="simulated time of the compared time histories")
+    ap.add_out()
+    ap.add_speed(50.0)
+    ap.add_load(10.0)
+    ap.add_params()
+    ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True), default=None,
+                    help="absolute tolerance of the Exudyn run (default: the model's default)")
+    ap.add_argument("--f-out", type=cli.Number("Hz", 100, 100000), default=5000.0,
+                    help="output rate of the compared time histories")
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--duration", type=float, default=1.0, help="simulated time (s)")
-    ap.add_argument("--out", default="crosscheck_out", help="output directory")
-    ap.add_argument("--speed", type=float, default=50.0, help="speed (km/h)")
-    ap.add_argument("--load", type=float, default=10.0, help="rig load (t)")
-    ap.add_argument("--params", default=None, help="parameter TOML file")
-    ap.add_argument("--atol", type=float, default=None,
-                    help="Exudyn absolute tolerance (default: the model's default)")
-    ap.add_argument("--f-out", type=float, default=5000.0, help="output rate (Hz)")
-    a = ap.parse_args(argv)
+    a = build_parser().parse_args(argv)
     rep = run(a.duration, a.out, a.speed, a.load, a.params, a.atol, a.f_out)
     return 0 if rep["passed"] else 1
 

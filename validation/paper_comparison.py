@@ -1,6 +1,6 @@
-"""The paper's reported results beside ours (issue #8).
+"""The paper's reported results beside ours.
 
-    python -m validation.paper_comparison --out DIR [--params model/y21_boglab_calibrated.toml]
+    python -m validation.paper_comparison [--out results/paper_comparison] [--params model/y21_boglab_calibrated.toml]
         [--duration 10] [--sweep-duration 2] [--workers 2] [--quick]
 
 Runs, with the parameter set --params (default: the calibrated set):
@@ -32,7 +32,6 @@ the transient end used by model.postprocess):
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import sys
@@ -371,7 +370,7 @@ def _ridge_lines(rows, params):
 
 
 def write_report(out, table, meta):
-    md = ["# The paper's results beside ours (issue #8)", "",
+    md = ["# The paper's results beside ours", "",
           f"Parameters: `{meta['params']}`. Nominal run: 50 km/h, 10 t, {meta['duration']:g} s "
           f"(`nominal/summary.json`). Sweep: {meta['sweep_desc']}. Modal analysis: linearized "
           "model at 50 km/h, 10 t, matching rule of `validation/calibrate.py`."
@@ -415,15 +414,28 @@ def write_report(out, table, meta):
     (out / "paper_comparison.json").write_text(json.dumps(table, indent=2, default=float))
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("validation.paper_comparison", __doc__)
+    ap.add_out()
+    ap.add_params(default=None, help="parameter file (TOML); default: the calibrated set "
+                                     "model/y21_boglab_calibrated.toml")
+    ap.add_duration(10.0, help="simulated time of the nominal run (50 km/h, 10 t)")
+    ap.add_argument("--sweep-duration", type=cli.DURATION, default=2.0,
+                    help="simulated time of each case of the reduced sweep")
+    ap.add_argument("--workers", type=cli.WORKERS, default=2,
+                    help="parallel processes of the reduced sweep")
+    ap.add_argument("--quick", action="store_true",
+                    help=f"test run: {QUICK['duration']:g} s nominal run, sweep of "
+                         f"{QUICK['loads'][0]:g} t x {', '.join(f'{v:g}' for v in QUICK['speeds'])} "
+                         f"km/h of {QUICK['sweep_duration']:g} s (overrides --duration, --sweep-duration)")
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--params", default=str(CALIBRATED))
-    ap.add_argument("--duration", type=float, default=10.0)
-    ap.add_argument("--sweep-duration", type=float, default=2.0)
-    ap.add_argument("--workers", type=int, default=2)
-    ap.add_argument("--quick", action="store_true")
-    a = ap.parse_args(argv)
+    a = build_parser().parse_args(argv)
+    if a.params is None:
+        a.params = str(CALIBRATED)
     from model.parameters import load_parameters
     from scenarios import nominal
     from validation import calibrate as cal
