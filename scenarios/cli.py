@@ -32,11 +32,13 @@ import argparse
 import difflib
 import math
 import os
+import re
 import sys
 from pathlib import Path
 
 RIGS = ("two-roller", "one-roller", "both-driven", "track")   # = model.bogie.RIGS
 RESULTS = Path("results")
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
 
 class UsageError(ValueError):
@@ -225,7 +227,7 @@ class InputFile:
                 self.reader(path)
             except (ValueError, OSError, UnicodeDecodeError) as err:
                 msg = str(err)
-                if not msg.startswith(str(path)):
+                if str(path) not in msg:
                     msg = f"{path}: {msg}"
                 raise argparse.ArgumentTypeError(msg) from None
         return str(text)
@@ -345,6 +347,9 @@ class Parser(argparse.ArgumentParser):
         self.command = module.rsplit(".", 1)[-1]
         kw.setdefault("formatter_class", HelpFormatter)
         super().__init__(prog=f"python -m {module}", description=(doc or "").strip() or None, **kw)
+        # "-1e-8", "-inf", "-nan" are values (to be refused by the type with a clear message),
+        # not unknown options
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message):
         """One line, exit code 2, no usage dump and no traceback."""

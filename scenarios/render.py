@@ -550,9 +550,10 @@ def main(argv=None):
             t_end = float(load_timeseries(folder)["t"][-1])
         except FileNotFoundError as err:
             ap.error(f"argument RUN_FOLDER: {err}")
-        except (ValueError, OSError, KeyError) as err:
+        except (ValueError, OSError, KeyError, EOFError) as err:
             ap.error(f"argument RUN_FOLDER: {folder / 'timeseries.npz'} is not a readable run "
-                     f"time series ({err})")
+                     f"time series (a numpy .npz archive with t, q, qt written by scenarios.nominal): "
+                     f"{str(err).split('.')[0]}")
     end = t_end if a.end is None else a.end
     if not a.start < end <= t_end + 1e-9:
         ap.error(f"arguments --start/--end: need 0 <= start < end <= {t_end:g} s (the end of the "

@@ -1,0 +1,218 @@
+"""Every command refuses bad input the same way (scenarios/cli.py): one line `error: ...` that
+names the culprit (the option, the file, and the parameter / key / line inside it), exit code 2,
+no traceback, and nothing written, before any simulation starts.
+
+Each case runs the real command as a subprocess (`python -m <module> ...`) in its own empty
+working folder, so that a default output folder (results/<command>) or any stray file would be
+seen. The cases run in parallel (a few at a time) in one fixture; each test checks one case.
+"""
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+DEFAULT_TOML = (ROOT / "model" / "y21_boglab.toml").read_text()
+PARALLEL = 4
+TIMEOUT_S = 120
+
+
+def _toml_with(old, new):
+    assert old in DEFAULT_TOML, old
+    return DEFAULT_TOML.replace(old, new, 1)
+
+
+# fixture files: name -> content (str or bytes); a name ending in "/" is a folder
+FILES = {
+    "empty.toml": "",
+    "malformed.toml": "[geometry]\nr0 = = 0.46\n",
+    "binary.toml": b"\xff\xfe\x00\x81garbage\x00",
+    "typo.toml": _toml_with("r0              = {", "r00             = {"),
+    "wrongtype.toml": _toml_with("value = 0.460, unit", 'value = "big", unit'),
+    "range.toml": _toml_with("value = 0.30, unit = \"-\", source = \"sourced\", note = \"steel\"",
+                             "value = 0.70, unit = \"-\", source = \"sourced\", note = \"steel\""),
+    "spacing.toml": _toml_with("value = 0.50, unit = \"m\", source = \"estimate\", note = \"not published",
+                               "value = 0.30, unit = \"m\", source = \"estimate\", note = \"not published"),
+    "inertia.toml": _toml_with("value = 750.0, unit = \"kg m^2\", source = \"estimate\", note = \"yaw",
+                               "value = 900.0, unit = \"kg m^2\", source = \"estimate\", note = \"yaw"),
+    "source.toml": _toml_with('source = "sourced", note = "steel" }', 'source = "guess", note = "steel" }'),
+    "nan.toml": _toml_with("value = 1250.0, unit", "value = nan, unit"),
+    "a_folder/": None,
+    "a_file.txt": "not a folder\n",
+    "rough_badrow.txt": "# angle dr\n0.0 1e-6\n0.5 abc\n1.0 2e-6\n",
+    "rough_onecol.txt": "0.0\n0.5\n",
+    "rough_order.txt": "0.0 1e-6\n1.0 2e-6\n0.5 1e-6\n",
+    "rough_big.txt": "0.0 1e-6\n1.0 0.5\n",
+    "rough_empty.txt": "",
+    "rough_ok.txt": "0.0 1e-6\n1.0 2e-6\n",
+    "bad_run/": None,
+    "bad_run/timeseries.npz": b"this is not a numpy archive",
+}
+
+# (id, module, arguments, words the one-line message must contain). "F/" = the fixture folder.
+CASES = [
+    # scenarios.nominal: numbers, choices, files, parameter files
+    ("nominal-speed-text", "scenarios.nominal", ["--speed", "fast"], ["--speed", "km/h", "fast"]),
+    ("nominal-speed-nan", "scenarios.nominal", ["--speed", "nan"], ["--speed", "finite"]),
+    ("nominal-speed-zero", "scenarios.nominal", ["--speed", "0"], ["--speed", "(0, 400]"]),
+    ("nominal-speed-high", "scenarios.nominal", ["--speed", "500"], ["--speed", "(0, 400]"]),
+    ("nominal-load-neg", "scenarios.nominal", ["--load", "-1"], ["--load", "[0, 40]", " t"]),
+    ("nominal-load-inf", "scenarios.nominal", ["--load", "inf"], ["--load", "finite"]),
+    ("nominal-duration-zero", "scenarios.nominal", ["--duration", "0"], ["--duration", " s"]),
+    ("nominal-duration-neg", "scenarios.nominal", ["--duration", "-1"], ["--duration"]),
+    ("nominal-rig", "scenarios.nominal", ["--rig", "maglev"], ["--rig", "maglev", "two-roller"]),
+    ("nominal-solver", "scenarios.nominal", ["--solver", "rk4"], ["--solver", "rk4", "converged"]),
+    ("nominal-rtol", "scenarios.nominal", ["--rtol", "0"], ["--rtol", "(0, 1]"]),
+    ("nominal-atol", "scenarios.nominal", ["--atol", "-1e-8"], ["--atol", "(0, 1]"]),
+    ("nominal-start", "scenarios.nominal", ["--start", "moon"], ["--start", "moon", "equilibrium"]),
+    ("nominal-unknown-option", "scenarios.nominal", ["--sped", "50"], ["--sped"]),
+    ("nominal-out-is-file", "scenarios.nominal", ["--out", "F/a_file.txt"], ["--out", "a_file.txt", "file"]),
+    ("nominal-out-under-file", "scenarios.nominal", ["--out", "F/a_file.txt/sub"], ["--out", "a_file.txt"]),
+    ("nominal-params-missing", "scenarios.nominal", ["--params", "F/nothing.toml"], ["--params", "nothing.toml", "not found"]),
+    ("nominal-params-folder", "scenarios.nominal", ["--params", "F/a_folder"], ["--params", "a_folder", "folder"]),
+    ("nominal-params-empty", "scenarios.nominal", ["--params", "F/empty.toml"], ["--params", "empty.toml", "empty"]),
+    ("nominal-params-malformed", "scenarios.nominal", ["--params", "F/malformed.toml"], ["--params", "malformed.toml", "TOML", "line 2"]),
+    ("nominal-params-binary", "scenarios.nominal", ["--params", "F/binary.toml"], ["--params", "binary.toml"]),
+    ("nominal-params-typo", "scenarios.nominal", ["--params", "F/typo.toml"], ["typo.toml", "r00", "'r0'"]),
+    ("nominal-params-type", "scenarios.nominal", ["--params", "F/wrongtype.toml"], ["wrongtype.toml", "r0", "number"]),
+    ("nominal-params-range", "scenarios.nominal", ["--params", "F/range.toml"], ["range.toml", "poisson", "[0, 0.5]"]),
+    ("nominal-params-nan", "scenarios.nominal", ["--params", "F/nan.toml"], ["nan.toml", "wheelset_mass"]),
+    ("nominal-params-source", "scenarios.nominal", ["--params", "F/source.toml"], ["source.toml", "guess", "sourced"]),
+    ("nominal-rig-geometry", "scenarios.nominal", ["--params", "F/spacing.toml"], ["spacing.toml", "roller_spacing", "2 r_R"]),
+    ("nominal-rig-inertia", "scenarios.nominal", ["--params", "F/inertia.toml"], ["inertia.toml", "wheelset_Izz"]),
+    # the other scenarios
+    ("contact-load", "scenarios.contact_patches", ["--load", "50"], ["--load", "[0, 40]"]),
+    ("contact-params-typo", "scenarios.contact_patches", ["--params", "F/typo.toml"], ["--params", "r00"]),
+    ("modes-speed", "scenarios.modes", ["--speed", "-5"], ["--speed", "(0, 400]"]),
+    ("modes-load-text", "scenarios.modes", ["--load", "ten"], ["--load", "ten"]),
+    ("modes-out-file", "scenarios.modes", ["--out", "F/a_file.txt"], ["--out", "a_file.txt"]),
+    ("rigs-duration-nan", "scenarios.rigs", ["--duration", "nan"], ["--duration", "finite"]),
+    ("rigs-params-range", "scenarios.rigs", ["--params", "F/range.toml"], ["--params", "poisson"]),
+    ("defects-kind", "scenarios.defects", ["--defect", "crack"], ["--defect", "crack", "eccentricity"]),
+    ("defects-amplitude-zero", "scenarios.defects", ["--amplitude", "0"], ["--amplitude", " m"]),
+    ("defects-order-fraction", "scenarios.defects", ["--defect", "polygon", "--order", "2.5"], ["--order", "integer"]),
+    ("defects-order-zero", "scenarios.defects", ["--defect", "polygon", "--order", "0"], ["--order", "[1, 200]"]),
+    ("defects-flat-depth", "scenarios.defects", ["--defect", "flat", "--flat-depth", "0.01"], ["--flat-depth", "(0, 0.005)"]),
+    ("defects-flat-length", "scenarios.defects", ["--defect", "flat", "--flat-length", "-1"], ["--flat-length"]),
+    ("defects-rough-missing", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/nope.txt"], ["--roughness", "nope.txt", "not found"]),
+    ("defects-rough-badrow", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/rough_badrow.txt"], ["--roughness", "rough_badrow.txt", "line 3"]),
+    ("defects-rough-onecol", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/rough_onecol.txt"], ["rough_onecol.txt", "line 1", "two columns"]),
+    ("defects-rough-order", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/rough_order.txt"], ["rough_order.txt", "line 3", "increase"]),
+    ("defects-rough-big", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/rough_big.txt"], ["rough_big.txt", "line 2", "dr"]),
+    ("defects-rough-empty", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/rough_empty.txt"], ["rough_empty.txt", "empty"]),
+    ("defects-rough-folder", "scenarios.defects", ["--defect", "roughness", "--roughness", "F/a_folder"], ["--roughness", "folder"]),
+    ("defects-rough-wrong-defect", "scenarios.defects", ["--defect", "flat", "--roughness", "F/rough_ok.txt"], ["--roughness", "--defect roughness"]),
+    ("lenoir-kappa", "scenarios.lenoir", ["--kappa", "1"], ["--kappa", "(0, 1)"]),
+    ("lenoir-frequency", "scenarios.lenoir", ["--frequency", "0"], ["--frequency", "Hz"]),
+    ("lenoir-amplitude", "scenarios.lenoir", ["--amplitude", "-0.001"], ["--amplitude"]),
+    ("render-missing-folder", "scenarios.render", ["F/no_run"], ["RUN_FOLDER", "no_run", "timeseries.npz"]),
+    ("render-bad-timeseries", "scenarios.render", ["F/bad_run"], ["RUN_FOLDER", "timeseries.npz"]),
+    ("render-size", "scenarios.render", ["F/bad_run", "--size", "big"], ["--size", "WIDTHxHEIGHT"]),
+    ("render-cameras", "scenarios.render", ["F/bad_run", "--cameras", "side,drone"], ["--cameras", "drone", "iso"]),
+    ("render-magnification", "scenarios.render", ["F/bad_run", "--magnification", "0"], ["--magnification"]),
+    ("render-fps", "scenarios.render", ["F/bad_run", "--fps", "-25"], ["--fps"]),
+    ("render-window", "scenarios.render", ["F/run_out", "--run", "--duration", "0.5", "--start", "0.6"], ["--start", "--end", "0.5"]),
+    ("render-run-into-file", "scenarios.render", ["F/a_file.txt", "--run"], ["RUN_FOLDER", "a_file.txt"]),
+    ("view-magnification", "scenarios.view", ["F/bad_run", "--magnification", "nan"], ["--magnification", "finite"]),
+    ("view-rate", "scenarios.view", ["F/bad_run", "--rate", "0"], ["--rate"]),
+    # validation
+    ("crosscheck-duration-neg", "validation.crosscheck", ["--duration", "-1"], ["--duration"]),
+    ("crosscheck-f-out", "validation.crosscheck", ["--f-out", "10"], ["--f-out", "Hz"]),
+    ("crosscheck-atol", "validation.crosscheck", ["--atol", "0"], ["--atol"]),
+    ("crosscheck-params", "validation.crosscheck", ["--params", "F/spacing.toml"], ["--params", "roller_spacing"]),
+    ("calibrate-max-nfev", "validation.calibrate", ["--max-nfev", "0"], ["--max-nfev"]),
+    ("calibrate-starts", "validation.calibrate", ["--starts", "1.5"], ["--starts", "integer"]),
+    ("calibrate-write-folder", "validation.calibrate", ["--write", "F/a_folder"], ["--write", "a_folder", "folder"]),
+    ("calibrate-write-suffix", "validation.calibrate", ["--write", "F/cal.txt"], ["--write", ".toml"]),
+    ("calibrate-check-run", "validation.calibrate", ["--check-run", "-1"], ["--check-run"]),
+    ("paper-workers", "validation.paper_comparison", ["--workers", "0"], ["--workers", "[1, 256]"]),
+    ("paper-sweep-duration", "validation.paper_comparison", ["--sweep-duration", "0"], ["--sweep-duration"]),
+    ("paper-params", "validation.paper_comparison", ["--params", "F/malformed.toml"], ["--params", "malformed.toml"]),
+    # benchmarks
+    ("bench-model-duration", "benchmarks.bench_model", ["--duration", "0"], ["--duration"]),
+    ("bench-model-atol", "benchmarks.bench_model", ["--atol", "tight"], ["--atol", "tight"]),
+    ("bench-fastsim-repeats", "benchmarks.bench_fastsim", ["--repeats", "0"], ["--repeats"]),
+    ("bench-sweep-empty-range", "benchmarks.bench_sweep", ["--speeds", "100:50:10"], ["--speeds", "100:50:10", "empty"]),
+    ("bench-sweep-zero-step", "benchmarks.bench_sweep", ["--speeds", "10:50:0"], ["--speeds", "step"]),
+    ("bench-sweep-empty-list", "benchmarks.bench_sweep", ["--loads", ""], ["--loads", "empty"]),
+    ("bench-sweep-list-item", "benchmarks.bench_sweep", ["--loads", "4,heavy"], ["--loads", "heavy"]),
+    ("bench-sweep-load-range", "benchmarks.bench_sweep", ["--loads", "0:60:20"], ["--loads", "60"]),
+    ("bench-sweep-workers", "benchmarks.bench_sweep", ["--workers", "-2"], ["--workers"]),
+]
+
+
+def _make_fixtures(base: Path):
+    base.mkdir(parents=True, exist_ok=True)
+    for name, content in FILES.items():
+        p = base / name
+        if name.endswith("/"):
+            p.mkdir(parents=True, exist_ok=True)
+        elif isinstance(content, bytes):
+            p.write_bytes(content)
+        else:
+            p.write_text(content)
+
+
+def _listing(folder: Path):
+    return sorted(str(p.relative_to(folder)) for p in folder.rglob("*"))
+
+
+@pytest.fixture(scope="module")
+def outcomes(tmp_path_factory):
+    """Run every case (PARALLEL at a time); id -> (returncode, stderr, stdout, files left, seconds)."""
+    base = tmp_path_factory.mktemp("cli_errors")
+    fixtures = base / "F"
+    _make_fixtures(fixtures)
+    before = _listing(fixtures)
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "MPLBACKEND": "Agg"}
+    pending, running, results = list(CASES), [], {}
+    while pending or running:
+        while pending and len(running) < PARALLEL:
+            cid, module, args, _ = pending.pop(0)
+            cwd = base / cid
+            cwd.mkdir()
+            argv = [str(fixtures) + a[1:] if a.startswith("F/") else a for a in args]
+            proc = subprocess.Popen([sys.executable, "-m", module, *argv, *(
+                ["--out", str(cwd / "out")] if "--out" not in args and _has_out(module) else [])],
+                cwd=cwd, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            running.append((cid, cwd, proc, time.perf_counter()))
+        cid, cwd, proc, t0 = running.pop(0)
+        try:
+            out, err = proc.communicate(timeout=TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, err = proc.communicate()
+        results[cid] = (proc.returncode, err, out, _listing(cwd), time.perf_counter() - t0)
+    assert _listing(fixtures) == before, "a command wrote into the fixture folder"
+    return results
+
+
+def _has_out(module):
+    return module not in ("scenarios.view", "scenarios.render") and not module.startswith("benchmarks.")
+
+
+def test_at_least_40_cases_over_every_command():
+    assert len(CASES) >= 40
+    assert len({c[0] for c in CASES}) == len(CASES)
+    modules = {c[1] for c in CASES}
+    assert modules >= {"scenarios.nominal", "scenarios.contact_patches", "scenarios.modes",
+                       "scenarios.rigs", "scenarios.defects", "scenarios.lenoir", "scenarios.render",
+                       "scenarios.view", "validation.crosscheck", "validation.calibrate",
+                       "validation.paper_comparison", "benchmarks.bench_model",
+                       "benchmarks.bench_fastsim", "benchmarks.bench_sweep"}
+
+
+@pytest.mark.parametrize("cid, module, args, words", CASES, ids=[c[0] for c in CASES])
+def test_bad_input_is_refused_cleanly(outcomes, cid, module, args, words):
+    code, err, out, left, seconds = outcomes[cid]
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert code == 2, f"exit code {code}, stderr:\n{err}"
+    assert "Traceback" not in err
+    assert len(lines) == 1 and lines[0].startswith("error: "), err
+    for w in words:
+        assert w in lines[0], f"{w!r} not in {lines[0]!r}"
+    assert left == [], f"files written: {left}"
+    assert seconds < 30, f"took {seconds:.1f} s: the check must come before any simulation"
