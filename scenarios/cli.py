@@ -10,7 +10,7 @@ What a command gets from this module:
   option combination that does not make sense) ends the program with ONE line
   ``error: <option or file>: <what is wrong and what is allowed>`` on stderr and exit code 2,
   without a traceback and before anything is written. Call ``ap.error(msg)`` for the checks
-  that need several options at once. Unexpected internal errors are not caught: they still
+  that need several options at once. A diverging simulation: ``ap.diverged(err)`` (exit code 3). Unexpected internal errors are not caught: they still
   print their traceback.
 * Argument types that check and name the culprit: `Number` (finite, with unit and range),
   `Values` (a list ``20,60`` or an inclusive range ``start:stop:step``, never empty),
@@ -29,7 +29,6 @@ stay fast.
 from __future__ import annotations
 
 import argparse
-import difflib
 import math
 import os
 import re
@@ -42,7 +41,7 @@ NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infini
 
 
 class UsageError(ValueError):
-    """A user error found after parsing; `Parser.parse_args` callers may raise it inside `checked`."""
+    """A user error found by a library function (e.g. `parse_values`), message '<option>: ...'."""
 
 
 # ----------------------------------------------------------------------------------------------
@@ -356,6 +355,11 @@ class Parser(argparse.ArgumentParser):
         message = " ".join(str(message).split())
         self.exit(2, f"error: {message}\n")
 
+    def diverged(self, err):
+        """Report a simulation that diverged (model.solver.DivergenceError: time and state) and
+        exit with code 3; the commands write results only after their simulations finished."""
+        self.exit(3, f"error: {err}\nno results written\n")
+
     def add_argument(self, *args, **kw):
         if kw.get("help") is None and any(a.startswith("-") for a in args if isinstance(a, str)):
             raise TypeError(f"{self.prog}: option {args[0]} needs help text")
@@ -388,15 +392,3 @@ class Parser(argparse.ArgumentParser):
 
     def add_quiet(self):
         return self.add_argument("--quiet", action="store_true", help="no progress or summary output")
-
-
-def suggest(name, known):
-    """' (did you mean X?)' for a near miss of name among known, else ''."""
-    close = difflib.get_close_matches(name, list(known), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def fail(message, code=2):
-    """Print one line `error: message` and exit (for checks outside a parser)."""
-    sys.stderr.write(f"error: {' '.join(str(message).split())}\n")
-    raise SystemExit(code)

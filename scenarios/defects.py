@@ -141,9 +141,13 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.roughness is not None and a.defect != "roughness":
         ap.error(f"argument --roughness: only used with --defect roughness, not --defect {a.defect}")
-    run(a.defect, a.speed, a.load, a.duration, a.out, a.params, quiet=a.quiet,
-        amplitude=a.amplitude, order=a.order, flat_depth=a.flat_depth,
-        flat_length=a.flat_length, roughness=a.roughness)
+    from model.solver import DivergenceError
+    try:
+        run(a.defect, a.speed, a.load, a.duration, a.out, a.params, quiet=a.quiet,
+            amplitude=a.amplitude, order=a.order, flat_depth=a.flat_depth,
+            flat_length=a.flat_length, roughness=a.roughness)
+    except DivergenceError as err:
+        ap.diverged(err)
     return 0
 
 

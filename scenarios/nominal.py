@@ -141,7 +141,7 @@ def main(argv=None):
         run(a.speed, a.load, a.duration, a.params, a.out, a.rig, atol=atol, quiet=a.quiet,
             solver=a.solver, rtol=a.rtol, start=a.start)
     except DivergenceError as err:
-        ap.exit(3, f"error: {err}\nno results written\n")
+        ap.diverged(err)
     return 0
 
 

@@ -565,7 +565,7 @@ def main(argv=None):
         try:
             run_case(a.folder, a.duration, a.speed, a.load, a.rig, a.params)
         except DivergenceError as err:
-            ap.exit(3, f"error: {err}\nno results written\n")
+            ap.diverged(err)
     w = render_folder(a.folder, a.out, a.magnification, cameras, a.start, a.end, a.interval, a.fps,
                       size, not a.no_gif, a.stl, a.vtk, not a.no_static, not a.no_arrows, a.quiet)
     if not a.quiet:

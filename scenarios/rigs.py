@@ -94,8 +94,13 @@ def build_parser():
 
 
 def main(argv=None):
-    a = build_parser().parse_args(argv)
-    run(a.speed, a.load, a.duration, a.out, a.params, quiet=a.quiet)
+    ap = build_parser()
+    a = ap.parse_args(argv)
+    from model.solver import DivergenceError
+    try:
+        run(a.speed, a.load, a.duration, a.out, a.params, quiet=a.quiet)
+    except DivergenceError as err:
+        ap.diverged(err)
     return 0
 
 

@@ -216,3 +216,18 @@ def test_bad_input_is_refused_cleanly(outcomes, cid, module, args, words):
         assert w in lines[0], f"{w!r} not in {lines[0]!r}"
     assert left == [], f"files written: {left}"
     assert seconds < 30, f"took {seconds:.1f} s: the check must come before any simulation"
+
+
+def test_diverging_run_exits_3_with_time_and_state_and_writes_nothing(tmp_path, monkeypatch, capsys):
+    """A run that leaves the physical range is not a user error: exit code 3, the message gives
+    the time and the state, and no result folder appears."""
+    from model import solver
+    from scenarios import nominal
+    monkeypatch.setitem(solver.LIMITS, "translation", 1.5e-4)   # the perturbation grows past this
+    out = tmp_path / "run"
+    with pytest.raises(SystemExit) as exc:
+        nominal.main(["--duration", "0.05", "--out", str(out), "--quiet"])
+    err = capsys.readouterr().err
+    assert exc.value.code == 3
+    assert "diverged at t =" in err and "state =" in err and "Traceback" not in err
+    assert not out.exists()
