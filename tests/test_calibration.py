@@ -1,4 +1,4 @@
-"""Calibrated parameter set (issue #8): provenance, ranges, modal targets, paper comparison."""
+"""Calibrated parameter set: provenance, ranges, modal targets, paper comparison."""
 from __future__ import annotations
 
 import json

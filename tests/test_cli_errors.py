@@ -142,6 +142,10 @@ CASES = [
     ("bench-sweep-load-range", "benchmarks.bench_sweep", ["--loads", "0:60:20"], ["--loads", "60"]),
     ("bench-sweep-workers", "benchmarks.bench_sweep", ["--workers", "-2"], ["--workers"]),
 ]
+if os.geteuid() != 0:   # root reads every file: a mode-000 file is unreadable only for others
+    FILES["unreadable.toml"] = DEFAULT_TOML
+    CASES.append(("nominal-params-unreadable", "scenarios.nominal", ["--params", "F/unreadable.toml"],
+                  ["--params", "unreadable.toml", "cannot read"]))
 
 
 def _make_fixtures(base: Path):
@@ -154,6 +158,8 @@ def _make_fixtures(base: Path):
             p.write_bytes(content)
         else:
             p.write_text(content)
+        if name.startswith("unreadable"):
+            p.chmod(0)
 
 
 def _listing(folder: Path):

@@ -1,4 +1,4 @@
-"""Headless rendering, magnification, STL export, solution file and option checks (issue #6)."""
+"""Headless rendering, magnification, STL export, solution file and option checks."""
 import json
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""Independent validation of the Exudyn bogie model (issue #4).
+"""Independent validation of the Exudyn bogie model.
 
 `validation.reference_ode` is a hand-derived implementation of the 21-DOF bogie-on-rig model of
 `model/MODEL.md` (own kinematics, mass matrix, suspension, contact search and creepages; it shares
