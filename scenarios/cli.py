@@ -32,7 +32,6 @@ import argparse
 import math
 import os
 import re
-import sys
 from pathlib import Path
 
 RIGS = ("two-roller", "one-roller", "both-driven", "track")   # = model.bogie.RIGS
@@ -366,14 +365,14 @@ class Parser(argparse.ArgumentParser):
         return super().add_argument(*args, **kw)
 
     # -- the common options -----------------------------------------------------------------
-    def add_speed(self, default=50.0, help="rolling speed (roller surface speed)", aliases=()):
-        return self.add_argument("--speed", *aliases, type=SPEED, default=default, help=help)
+    def add_speed(self, default=50.0, help="rolling speed (roller surface speed)"):
+        return self.add_argument("--speed", type=SPEED, default=default, help=help)
 
-    def add_load(self, default=10.0, help="rig load on the bogie (vertical force / g)", aliases=()):
-        return self.add_argument("--load", *aliases, type=LOAD, default=default, help=help)
+    def add_load(self, default=10.0, help="rig load on the bogie (vertical force / g)"):
+        return self.add_argument("--load", type=LOAD, default=default, help=help)
 
-    def add_duration(self, default=10.0, help="simulated time", aliases=()):
-        return self.add_argument("--duration", *aliases, type=DURATION, default=default, help=help)
+    def add_duration(self, default=10.0, help="simulated time"):
+        return self.add_argument("--duration", type=DURATION, default=default, help=help)
 
     def add_params(self, default=None, help=None):
         if help is None:
@@ -382,7 +381,9 @@ class Parser(argparse.ArgumentParser):
         return self.add_argument("--params", type=ParamsFile(), default=default, help=help,
                                  metavar="FILE")
 
-    def add_rig(self, default="two-roller", help="rig variant under the front wheelset"):
+    def add_rig(self, default="two-roller", help="rig variant: the BOGLAB two-roller cradle under "
+                                                 "the front wheelset, one roller, both wheelsets "
+                                                 "on cradles, or a track"):
         return self.add_argument("--rig", choices=RIGS, default=default, help=help)
 
     def add_out(self, default=None, help=None):
