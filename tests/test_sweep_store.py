@@ -252,21 +252,24 @@ def test_atomic_write_failure_leaves_the_old_file(tmp_path, monkeypatch):
 
 
 def test_sigkill_during_atomic_writes_never_leaves_a_partial_file(tmp_path):
-    """A writer rewriting a 2 MB record in a loop, killed at random moments: the file is always
-    absent or complete."""
+    """A writer rewriting an 8 MB record in a loop, killed at many moments: the file is always
+    absent or complete (a plain open/write fails this within a few kills)."""
     f = tmp_path / "case.json"
     code = ("import json, sys; from scenarios.sweep_store import atomic_write\n"
-            "i = 0\n"
+            "text = json.dumps({'x': 'a' * 8_000_000, 'end': 1})\n"
             "while True:\n"
-            "    i += 1; atomic_write(sys.argv[1], json.dumps({'i': i, 'x': [i] * 300000}))\n")
-    for delay in (0.15, 0.3, 0.45, 0.6, 0.8):
+            "    atomic_write(sys.argv[1], text)\n")
+    seen = 0
+    for delay in (0.2, 0.25, 0.3, 0.35, 0.4, 0.45, 0.5, 0.6, 0.7, 0.8):
         p = subprocess.Popen([sys.executable, "-c", code, str(f)], cwd=ROOT)
         time.sleep(delay)
         p.send_signal(signal.SIGKILL)
         p.wait()
         if f.exists():
+            seen += 1
             data = json.loads(f.read_text())
-            assert data["x"] == [data["i"]] * 300000
+            assert data["end"] == 1 and len(data["x"]) == 8_000_000
+    assert seen > 0
 
 
 # --------------------------------------------------------------------------------------------
