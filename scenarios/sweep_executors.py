@@ -61,7 +61,7 @@ def run_pool(take, workers, record, should_stop):
             ex.shutdown(wait=not inflight, cancel_futures=True)
 
 
-def connect_dask(address, timeout=10):
+def connect_dask(address, timeout=5):
     """A dask.distributed Client of the scheduler at `address`. ImportError if dask.distributed
     is not installed, OSError (or TimeoutError) if the scheduler cannot be reached."""
     from dask.distributed import Client

@@ -1,6 +1,7 @@
 """scenarios.sweep: resumable case store, serial = parallel, divergence, cache keys, options,
 threshold rule, optional dask path. Short cases (0.05 s) keep the whole file well under 90 s."""
 import csv
+import os
 import shutil
 
 import pytest
@@ -181,7 +182,12 @@ def test_figures_skipped_below_two_speeds(tmp_path):
 
 
 def test_dask_local_cluster(resumed, tmp_path, monkeypatch):
-    distributed = pytest.importorskip("dask.distributed")
+    """The --scheduler path on a one-process LocalCluster: same numbers as the local pool. CI
+    (.ci/run) installs the dask extra and sets BOGLAB_REQUIRE_DASK=1, so there it cannot skip."""
+    if os.environ.get("BOGLAB_REQUIRE_DASK"):
+        import dask.distributed as distributed
+    else:
+        distributed = pytest.importorskip("dask.distributed")
     log = tmp_path / "runs.txt"
     monkeypatch.setenv(sweep.RUN_LOG_ENV, str(log))
     out = tmp_path / "out"
