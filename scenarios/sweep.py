@@ -269,6 +269,9 @@ def _sweep(store, specs, speeds, loads, workers, client, progress, max_cases, fi
     if lost:
         say(f"sweep: {len(lost)} case(s) lost (worker process died); rerun to retry")
     write_table()
+    for k in results:
+        if store.claim_path(k).exists():
+            store.drop_stale_claim(k)
     table = [row(s, results.get(k)) for s, k in zip(specs, keys)]
     if all(r["status"] != "pending" for r in table):
         with store.table_lock():

@@ -14,7 +14,7 @@ Layout of an output folder OUT:
   OUT/.table.lock         flock held while sweep.csv, thresholds.csv and the figures are rewritten.
   OUT/runs.log            one JSON line per case recorded into this folder.
 
-A record is used only if it parses, its "key" equals the file name's key, its stored
+A record is used only if it parses, its sha256 checksum matches its content, its "key" equals the file name's key, its stored
 determinants equal those of the requested case (same parameter content, code version, speed,
 load, duration, rig, solver settings, ...), the key recomputed from its stored spec matches, and
 its status and numbers are well formed. Anything else is reported in one line and the case is
@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import hashlib
 import json
 import math
 import os
@@ -93,11 +94,21 @@ def _finite(x):
     return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 
 
+def checksum(record):
+    """sha256 of a record's canonical JSON without its own "sha256" field."""
+    body = {k: v for k, v in record.items() if k != "sha256"}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
 def record_problem(data, key, expected):
     """None if `data` is a usable record of case `key` with determinants `expected`, else a
     short reason."""
     if not isinstance(data, dict):
         return "not a case record"
+    if "sha256" not in data:
+        return "it has no checksum (older sweep format or not written by the sweep)"
+    if data["sha256"] != checksum(data):
+        return "its checksum does not match its content (edited or damaged)"
     if data.get("key") != key:
         return f"it holds case {str(data.get('key'))[:40]!r}, not {key}"
     stored = data.get("determinants")
@@ -213,7 +224,9 @@ class CaseStore:
     def save(self, record):
         """Write the record of a finished case atomically and log it in runs.log."""
         key = record["key"]
-        atomic_write(self.record_path(key), json.dumps(record, indent=1))
+        self.cases.mkdir(parents=True, exist_ok=True)   # in case someone removed it meanwhile
+        stored = {**record, "sha256": checksum(record)}
+        atomic_write(self.record_path(key), json.dumps(stored, indent=1))
         self._reported.discard(key)
         s = record["spec"]
         line = json.dumps({"key": key, "speed_kmh": s["speed_kmh"], "load_t": s["load_t"],
@@ -292,6 +305,14 @@ class CaseStore:
                 os.unlink(tmp)
         self.held[key] = token
         return True
+
+    def drop_stale_claim(self, key):
+        """Remove a stale claim left next to a finished case (its owner died after storing)."""
+        with file_lock(self.cases / ".claims.lock"):
+            old = self.read_claim(key)
+            if old is not None and key not in self.held and self.stale_reason(*old):
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(self.claim_path(key))
 
     def holder(self, key):
         """'pid P on HOST' of the current claim of a case, or ''."""

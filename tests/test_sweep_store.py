@@ -5,6 +5,7 @@ logged by the workers (BOGLAB_SWEEP_RUN_LOG) against what the store must compute
 import csv
 import json
 import os
+import re
 import shutil
 import signal
 import socket
@@ -78,7 +79,11 @@ def test_a_stored_record_is_used_and_every_damaged_variant_is_refused(base, tmp_
         assert store.load(spec)["key"] == key
         record = json.loads(good)
 
-        def refused(data, why):
+        def refused(data, why, sign=True):
+            """Store `data` as the case's file (a dict re-signed with a valid checksum, so
+            that the check behind the checksum is the one that must refuse it)."""
+            if isinstance(data, dict) and sign:
+                data = {**data, "sha256": sweep_store.checksum(data)}
             f.write_bytes(data if isinstance(data, bytes) else json.dumps(data).encode())
             store._reported.clear()
             assert store.load(spec) is None, why
@@ -112,6 +117,15 @@ def test_a_stored_record_is_used_and_every_damaged_variant_is_refused(base, tmp_
         bad = json.loads(good)
         del bad["determinants"]
         refused(bad, "record of the old format")
+        # one digit of a result changed, the file still valid JSON: the checksum tells
+        text = good.decode()
+        i = re.search(r'"ab1L": (-?[0-9.e+-]+)', text).end(1) - 1    # its last digit
+        edited = text[:i] + str((int(text[i]) + 1) % 10) + text[i + 1:]
+        assert json.loads(edited)["rms"]["ab1L"] != record["rms"]["ab1L"]
+        assert "checksum" in refused(edited.encode(), "edited number")
+        bad = json.loads(good)
+        del bad["sha256"]
+        assert "checksum" in refused(bad, "no checksum", sign=False)
         # and the intact record is used again, silently
         f.write_bytes(good)
         assert store.load(spec) == record and capsys.readouterr().err == ""
