@@ -45,13 +45,14 @@ from pathlib import Path
 
 from scenarios import cli
 from scenarios.cli import UsageError
-from scenarios.sweep_case import (BOX_KEYS, F_OUT, RIGS, ROOT, RUN_LOG_ENV, SOLVER_DEFAULTS,  # noqa: F401
-                                  SOLVERS, SWEEP_SCHEMA, case_key, code_version, determinants,
-                                  make_spec, run_case, simulate_kwargs)
+from scenarios.sweep_case import (  # noqa: F401 - re-exported: scenarios.sweep is the public face
+    BOX_KEYS, F_OUT, RIGS, ROOT, RUN_LOG_ENV, SOLVER_DEFAULTS, SOLVERS, STARTS, SWEEP_SCHEMA,
+    case_key, code_version, determinants, make_spec, run_case, simulate_kwargs)
 from scenarios.sweep_case import default_params_file as _default_params_file
 from scenarios.sweep_case import normalize as _normalize  # noqa: F401
 from scenarios.sweep_executors import connect_dask, run_dask, run_pool
-from scenarios.sweep_report import CSV_COLUMNS, N_PEAKS, Progress, row, save_figures, write_csv  # noqa: F401
+from scenarios.sweep_report import (  # noqa: F401
+    CSV_COLUMNS, N_PEAKS, Progress, row, save_figures, write_csv)
 from scenarios.sweep_store import CaseStore, atomic_write, say  # noqa: F401
 from scenarios.sweep_thresholds import DROP_FRACTION, PAPER_THRESHOLDS_KMH, thresholds  # noqa: F401
 
@@ -161,6 +162,8 @@ def run_sweep(speeds, loads, duration=10.0, out="results/sweep", workers=None, p
     speeds, loads, duration, workers = check_grid(speeds, loads, duration, workers, rig)
     if solver not in SOLVERS:
         raise UsageError(f"--solver: must be one of {', '.join(SOLVERS)}, got {solver!r}")
+    if start not in STARTS:
+        raise UsageError(f"--start: must be one of {', '.join(STARTS)}, got {start!r}")
     params_text = _read_params(params)
     out = Path(out)
     if out.exists() and not out.is_dir():

@@ -202,3 +202,25 @@ def test_dask_local_cluster(resumed, tmp_path, monkeypatch):
     ref = {r["key"]: r for r in resumed["second"]}
     for r in rows:   # the same numbers as the local process pool
         assert [r[k] for k in RMS] == [ref[r["key"]][k] for k in RMS]
+
+
+def test_solver_settings_are_in_the_key_and_reach_simulate_only_when_set():
+    """solver / rtol / atol / start: defaults converged / None / None / equilibrium (None = the
+    solver's own tolerance); each changes the key; model.simulate sees only what was changed."""
+    base = sweep.make_spec(50, 10, 1.0)
+    assert {k: base[k] for k in sweep.SOLVER_DEFAULTS} == sweep.SOLVER_DEFAULTS
+    k = sweep.case_key(base)
+    assert sweep.case_key(sweep.make_spec(50, 10, 1.0, solver="converged", rtol=None,
+                                          start="equilibrium")) == k
+    keys = {sweep.case_key(sweep.make_spec(50, 10, 1.0, solver="paper")),
+            sweep.case_key(sweep.make_spec(50, 10, 1.0, rtol=1e-6)),
+            sweep.case_key(sweep.make_spec(50, 10, 1.0, atol=1e-9)),
+            sweep.case_key({**base, "start": "rest"})}
+    assert len(keys) == 4 and k not in keys
+    assert sweep.simulate_kwargs(base) == {"f_out": sweep.F_OUT}
+    assert sweep.simulate_kwargs(sweep.make_spec(50, 10, 1.0, solver="paper", rtol=1e-3)) == \
+        {"f_out": sweep.F_OUT, "solver": "paper", "rtol": 1e-3}
+    with pytest.raises(ValueError, match="solver"):
+        sweep.make_spec(50, 10, 1.0, solver="euler")
+    # an old partial spec (no solver fields) gets the defaults, hence the same key
+    assert sweep.case_key({"speed_kmh": 50, "load_t": 10, "duration_s": 1.0}) == k
