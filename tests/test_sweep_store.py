@@ -339,3 +339,38 @@ def test_sigkill_of_a_running_sweep_then_rerun_loses_no_case(tmp_path):
     rerun = runs(log)[n_before:]
     assert sorted(rerun) == sorted({x["key"] for x in table} - done_before)  # only the missing
     assert not list((out / "cases").glob("*.claim"))
+
+
+def test_a_case_claimed_by_a_live_sweep_is_waited_for_not_recomputed(base, tmp_path, monkeypatch):
+    """Another (live) sweep holds the claim of the only case; it stores the record 2 s later and
+    removes its claim: this sweep waits, then takes the record without running the case."""
+    import threading
+    src, rows = base
+    out, log = tmp_path / "out", tmp_path / "runs.txt"
+    spec = specs_of()[0]
+    key = sweep.case_key(spec)
+    (out / "cases").mkdir(parents=True)
+    claim = out / "cases" / f"{key}.claim"
+    claim.write_text(json.dumps({"key": key, "pid": os.getpid(), "host": socket.gethostname(),
+                                 "started_unix": time.time(), "token": "other sweep"}))
+    record = (src / "cases" / f"{key}.json").read_bytes()
+
+    def other_sweep_finishes():
+        time.sleep(2.0)
+        sweep_store.atomic_write(out / "cases" / f"{key}.json", record)
+        claim.unlink()
+
+    monkeypatch.setenv(sweep.RUN_LOG_ENV, str(log))
+    msgs = []
+    monkeypatch.setattr(sweep_store, "say", msgs.append)
+    monkeypatch.setattr(sweep, "say", msgs.append)
+    t = threading.Thread(target=other_sweep_finishes)
+    t.start()
+    t0 = time.time()
+    new = sweep.run_sweep([SPEEDS[0]], [LOADS[0]], DUR, out, workers=1, progress=False,
+                          figures=False)
+    t.join()
+    assert time.time() - t0 >= 2.0
+    assert runs(log) == []                                   # not computed here
+    assert new[0]["status"] == "ok" and new[0]["rms_ab1L"] == rows[0]["rms_ab1L"]
+    assert any("waiting for 1 case" in m and f"pid {os.getpid()}" in m for m in msgs)
