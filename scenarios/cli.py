@@ -10,14 +10,14 @@ What a command gets from this module:
   option combination that does not make sense) ends the program with ONE line
   ``error: <option or file>: <what is wrong and what is allowed>`` on stderr and exit code 2,
   without a traceback and before anything is written. Call ``ap.error(msg)`` for the checks
-  that need several options at once. Unexpected internal errors are not caught: they still
+  that need several options at once. A diverging simulation: ``ap.diverged(err)`` (exit code 3). Unexpected internal errors are not caught: they still
   print their traceback.
 * Argument types that check and name the culprit: `Number` (finite, with unit and range),
   `Values` (a list ``20,60`` or an inclusive range ``start:stop:step``, never empty),
   `ChoiceList` (comma list of names), `InputFile` (exists, is a file, readable, not empty,
   optionally parsed), `ParamsFile` (a parameter TOML read and range-checked by
   model.parameters, the message names the file and the parameter), `OutputDir` (not an
-  existing file, inside a writable folder; not created).
+  existing file, inside a writable folder; not created), `OutputFile`.
 * The same names for the same things: ``--speed`` (km/h), ``--load`` (t), ``--duration`` (s),
   ``--params``, ``--rig``, ``--out`` (default ``results/<command>``), ``--quiet``; see the
   ``add_*`` methods of `Parser`.
@@ -29,18 +29,18 @@ stay fast.
 from __future__ import annotations
 
 import argparse
-import difflib
 import math
 import os
-import sys
+import re
 from pathlib import Path
 
 RIGS = ("two-roller", "one-roller", "both-driven", "track")   # = model.bogie.RIGS
 RESULTS = Path("results")
+NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
 
 class UsageError(ValueError):
-    """A user error found after parsing; `Parser.parse_args` callers may raise it inside `checked`."""
+    """A user error found by a library function (e.g. `parse_values`), message '<option>: ...'."""
 
 
 # ----------------------------------------------------------------------------------------------
@@ -225,7 +225,7 @@ class InputFile:
                 self.reader(path)
             except (ValueError, OSError, UnicodeDecodeError) as err:
                 msg = str(err)
-                if not msg.startswith(str(path)):
+                if str(path) not in msg:
                     msg = f"{path}: {msg}"
                 raise argparse.ArgumentTypeError(msg) from None
         return str(text)
@@ -269,6 +269,27 @@ class OutputDir:
         return s
 
 
+class OutputFile:
+    """A file to be written: not an existing folder, its folder exists (or is a valid OutputDir)
+    and is writable. suffixes: allowed name endings. Not created here. Returns the path (str)."""
+
+    def __init__(self, kind="output file", suffixes=None):
+        self.kind, self.suffixes = kind, suffixes
+
+    def __call__(self, text):
+        s = str(text)
+        if not s.strip():
+            raise argparse.ArgumentTypeError(f"empty path; expected a {self.kind}")
+        path = Path(s)
+        if path.is_dir():
+            raise argparse.ArgumentTypeError(f"{path} is a folder, expected a {self.kind}")
+        if self.suffixes and not s.lower().endswith(tuple(self.suffixes)):
+            raise argparse.ArgumentTypeError(f"{path}: expected a {self.kind} ending in "
+                                             f"{' or '.join(self.suffixes)}")
+        OutputDir()(str(path.parent))
+        return s
+
+
 def make_output_dir(path) -> Path:
     """Create the output folder (and its parents); call it only after every check passed."""
     p = Path(path)
@@ -294,7 +315,8 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
             return text
         t = action.type
         if isinstance(t, (Number, Values)) and t.unit not in ("", "-"):
-            text += f" [{t.unit}]"
+            i = text.find(" (default")          # the unit goes before "(default: ...)"
+            text = f"{text} [{t.unit}]" if i < 0 else f"{text[:i]} [{t.unit}]{text[i:]}"
         extra = []
         if isinstance(t, Values):
             extra.append(t.describe())
@@ -323,11 +345,19 @@ class Parser(argparse.ArgumentParser):
         self.command = module.rsplit(".", 1)[-1]
         kw.setdefault("formatter_class", HelpFormatter)
         super().__init__(prog=f"python -m {module}", description=(doc or "").strip() or None, **kw)
+        # "-1e-8", "-inf", "-nan" are values (to be refused by the type with a clear message),
+        # not unknown options
+        self._negative_number_matcher = NEGATIVE_NUMBER
 
     def error(self, message):
         """One line, exit code 2, no usage dump and no traceback."""
         message = " ".join(str(message).split())
         self.exit(2, f"error: {message}\n")
+
+    def diverged(self, err):
+        """Report a simulation that diverged (model.solver.DivergenceError: time and state) and
+        exit with code 3; the commands write results only after their simulations finished."""
+        self.exit(3, f"error: {err}\nno results written\n")
 
     def add_argument(self, *args, **kw):
         if kw.get("help") is None and any(a.startswith("-") for a in args if isinstance(a, str)):
@@ -335,14 +365,14 @@ class Parser(argparse.ArgumentParser):
         return super().add_argument(*args, **kw)
 
     # -- the common options -----------------------------------------------------------------
-    def add_speed(self, default=50.0, help="rolling speed (roller surface speed)", aliases=()):
-        return self.add_argument("--speed", *aliases, type=SPEED, default=default, help=help)
+    def add_speed(self, default=50.0, help="rolling speed (roller surface speed)"):
+        return self.add_argument("--speed", type=SPEED, default=default, help=help)
 
-    def add_load(self, default=10.0, help="rig load on the bogie (vertical force / g)", aliases=()):
-        return self.add_argument("--load", *aliases, type=LOAD, default=default, help=help)
+    def add_load(self, default=10.0, help="rig load on the bogie (vertical force / g)"):
+        return self.add_argument("--load", type=LOAD, default=default, help=help)
 
-    def add_duration(self, default=10.0, help="simulated time", aliases=()):
-        return self.add_argument("--duration", *aliases, type=DURATION, default=default, help=help)
+    def add_duration(self, default=10.0, help="simulated time"):
+        return self.add_argument("--duration", type=DURATION, default=default, help=help)
 
     def add_params(self, default=None, help=None):
         if help is None:
@@ -351,7 +381,9 @@ class Parser(argparse.ArgumentParser):
         return self.add_argument("--params", type=ParamsFile(), default=default, help=help,
                                  metavar="FILE")
 
-    def add_rig(self, default="two-roller", help="rig variant under the front wheelset"):
+    def add_rig(self, default="two-roller", help="rig variant: the BOGLAB two-roller cradle under "
+                                                 "the front wheelset, one roller, both wheelsets "
+                                                 "on cradles, or a track"):
         return self.add_argument("--rig", choices=RIGS, default=default, help=help)
 
     def add_out(self, default=None, help=None):
@@ -361,15 +393,3 @@ class Parser(argparse.ArgumentParser):
 
     def add_quiet(self):
         return self.add_argument("--quiet", action="store_true", help="no progress or summary output")
-
-
-def suggest(name, known):
-    """' (did you mean X?)' for a near miss of name among known, else ''."""
-    close = difflib.get_close_matches(name, list(known), n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def fail(message, code=2):
-    """Print one line `error: message` and exit (for checks outside a parser)."""
-    sys.stderr.write(f"error: {' '.join(str(message).split())}\n")
-    raise SystemExit(code)
