@@ -311,7 +311,9 @@ def build_parser():
                     help="run the cases on the dask.distributed scheduler at ADDRESS "
                          "(needs the dask extra)")
     ap.add_quiet()
-    ap.add_argument("--force-diverge", type=FORCE_LIMIT, default=None, help=cli.argparse.SUPPRESS)
+    ap.add_argument("--force-diverge", type=FORCE_LIMIT, default=None, metavar="LIMIT",
+                    help="test hook: the solver's divergence limit for every case (normally "
+                         "0.05 m and rad), to make its divergence check fire")
     return ap
 
 

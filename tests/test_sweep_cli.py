@@ -129,9 +129,8 @@ def test_help_names_every_option_and_exits_0():
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 0 and r.stdout.startswith("usage: python -m scenarios.sweep")
     for opt in ("--speeds", "--loads", "--duration", "--out", "--workers", "--params", "--rig",
-                "--scheduler", "--quiet"):
+                "--scheduler", "--quiet", "--force-diverge"):
         assert opt in r.stdout
-    assert "--force-diverge" not in r.stdout
 
 
 @pytest.mark.parametrize("kw, option", [
