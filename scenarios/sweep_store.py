@@ -222,11 +222,18 @@ class CaseStore:
         return None
 
     def save(self, record):
-        """Write the record of a finished case atomically and log it in runs.log."""
+        """Write the record of a finished case atomically and log it in runs.log. True if
+        stored; False (reported in one line) if the file system refused it (e.g. a folder in
+        the record's place, a full disk): the sweep goes on, a rerun computes the case again."""
         key = record["key"]
-        self.cases.mkdir(parents=True, exist_ok=True)   # in case someone removed it meanwhile
         stored = {**record, "sha256": checksum(record)}
-        atomic_write(self.record_path(key), json.dumps(stored, indent=1))
+        try:
+            self.cases.mkdir(parents=True, exist_ok=True)   # in case someone removed it meanwhile
+            atomic_write(self.record_path(key), json.dumps(stored, indent=1))
+        except OSError as err:
+            say(f"sweep: cannot store case {key} in {self.record_path(key)} "
+                f"({err.strerror or err}); it is not cached")
+            return False
         self._reported.discard(key)
         s = record["spec"]
         line = json.dumps({"key": key, "speed_kmh": s["speed_kmh"], "load_t": s["load_t"],
@@ -238,6 +245,7 @@ class CaseStore:
             os.write(fd, line.encode())
         finally:
             os.close(fd)
+        return True
 
     # ---- claims
     def claim_path(self, key):

@@ -374,3 +374,26 @@ def test_a_case_claimed_by_a_live_sweep_is_waited_for_not_recomputed(base, tmp_p
     assert runs(log) == []                                   # not computed here
     assert new[0]["status"] == "ok" and new[0]["rms_ab1L"] == rows[0]["rms_ab1L"]
     assert any("waiting for 1 case" in m and f"pid {os.getpid()}" in m for m in msgs)
+
+
+def test_a_record_that_cannot_be_stored_is_reported_not_a_crash(base, tmp_path, capsys):
+    """A folder where the case file goes: load reports it as unreadable, save reports that it
+    cannot store the record (one line each) and the sweep would go on."""
+    src, _ = base
+    out = tmp_path / "out"
+    shutil.copytree(src, out)
+    spec = specs_of()[0]
+    key = sweep.case_key(spec)
+    store = CaseStore(out)
+    try:
+        record = json.loads(store.record_path(key).read_text())
+        store.record_path(key).unlink()
+        store.record_path(key).mkdir()
+        assert store.load(spec) is None
+        assert store.save(record) is False
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 2 and "unreadable" in err[0] and "cannot store" in err[1]
+        store.record_path(key).rmdir()
+        assert store.save(record) is True and store.load(spec)["key"] == key
+    finally:
+        store.close()
