@@ -1,6 +1,7 @@
 """scenarios.sweep: resumable case store, serial = parallel, divergence, cache keys, options,
 threshold rule, optional dask path. Short cases (0.05 s) keep the whole file well under 90 s."""
 import csv
+import os
 import shutil
 
 import pytest
@@ -181,7 +182,12 @@ def test_figures_skipped_below_two_speeds(tmp_path):
 
 
 def test_dask_local_cluster(resumed, tmp_path, monkeypatch):
-    distributed = pytest.importorskip("dask.distributed")
+    """The --scheduler path on a one-process LocalCluster: same numbers as the local pool. CI
+    (.ci/run) installs the dask extra and sets BOGLAB_REQUIRE_DASK=1, so there it cannot skip."""
+    if os.environ.get("BOGLAB_REQUIRE_DASK"):
+        import dask.distributed as distributed
+    else:
+        distributed = pytest.importorskip("dask.distributed")
     log = tmp_path / "runs.txt"
     monkeypatch.setenv(sweep.RUN_LOG_ENV, str(log))
     out = tmp_path / "out"
@@ -196,3 +202,25 @@ def test_dask_local_cluster(resumed, tmp_path, monkeypatch):
     ref = {r["key"]: r for r in resumed["second"]}
     for r in rows:   # the same numbers as the local process pool
         assert [r[k] for k in RMS] == [ref[r["key"]][k] for k in RMS]
+
+
+def test_solver_settings_are_in_the_key_and_reach_simulate_only_when_set():
+    """solver / rtol / atol / start: defaults converged / None / None / equilibrium (None = the
+    solver's own tolerance); each changes the key; model.simulate sees only what was changed."""
+    base = sweep.make_spec(50, 10, 1.0)
+    assert {k: base[k] for k in sweep.SOLVER_DEFAULTS} == sweep.SOLVER_DEFAULTS
+    k = sweep.case_key(base)
+    assert sweep.case_key(sweep.make_spec(50, 10, 1.0, solver="converged", rtol=None,
+                                          start="equilibrium")) == k
+    keys = {sweep.case_key(sweep.make_spec(50, 10, 1.0, solver="paper")),
+            sweep.case_key(sweep.make_spec(50, 10, 1.0, rtol=1e-6)),
+            sweep.case_key(sweep.make_spec(50, 10, 1.0, atol=1e-9)),
+            sweep.case_key({**base, "start": "rest"})}
+    assert len(keys) == 4 and k not in keys
+    assert sweep.simulate_kwargs(base) == {"f_out": sweep.F_OUT}
+    assert sweep.simulate_kwargs(sweep.make_spec(50, 10, 1.0, solver="paper", rtol=1e-3)) == \
+        {"f_out": sweep.F_OUT, "solver": "paper", "rtol": 1e-3}
+    with pytest.raises(ValueError, match="solver"):
+        sweep.make_spec(50, 10, 1.0, solver="euler")
+    # an old partial spec (no solver fields) gets the defaults, hence the same key
+    assert sweep.case_key({"speed_kmh": 50, "load_t": 10, "duration_s": 1.0}) == k
