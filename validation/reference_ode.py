@@ -102,7 +102,7 @@ REC = ("N", "approach", "xi", "eta", "spin", "Fx", "Fy", "Mz", "a", "b", "Px", "
 # indices into the parameter vector pr
 (G_, MF, IFX, IFY, IFZ, MW, IWX, IWY, IWZ, MB, AA, BB, HF, HS, HX, BL, HL, FL, KPZ, KPY, KPX,
  CEQ, CPY, CPX, KRAD, KAX, CRAD, CAX, OPF, OPR, OBF, OBR, OM1, OM2, VV, MU, CN, VEPS, KF, CF,
- R0, E0, GAM, NX, NY, MODE1, MODE2, NPAR) = range(48)
+ R0, E0, GAM, NX, NY, MODE1, MODE2, KS, NPAR) = range(49)
 # columns of the contact table ct
 (C_WS, C_KIND, C_SIG, C_ALPHA, C_CX, C_CY, C_CZ, C_RM, C_RC, C_OMS, C_KH, C_A1, C_B1, C_L1,
  C_L2, C_L3, NCT) = range(17)
@@ -118,6 +118,25 @@ def read_params(path=None):
 
 # ------------------------------------------------------------------------------------------
 # compiled kernel
+
+
+@njit(cache=True)
+def _series_hertz(d, kh, ks):
+    """Normal force of a Hertz contact (K_H d_H^1.5) in series with a linear support spring
+    (ks, N/m along the normal; ks <= 0: rigid support) for the total approach d > 0.
+    With u = sqrt(d_H): d = u^2 + (kh/ks) u^3, convex and increasing in u > 0, so Newton from
+    u = sqrt(d) (an upper bound) decreases monotonically to the root."""
+    if ks <= 0.0:
+        return kh * d * math.sqrt(d)
+    c = kh / ks
+    u = math.sqrt(d)
+    for _ in range(60):
+        g = u * u + c * u * u * u - d
+        du = g / (2.0 * u + 3.0 * c * u * u)
+        u -= du
+        if abs(du) <= 1e-15 * u:
+            break
+    return kh * u * u * u
 
 
 @njit(cache=True)
@@ -320,7 +339,7 @@ def _wheelset_contacts(i, q, qt, pr, ct, rec, F, Mo):
                 vs[2] = -oms * (P[0] - C[0])
             dv = vw - vs
             vn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2]
-            Nf = ct[k, C_KH] * dl ** 1.5 - pr[CN] * vn
+            Nf = _series_hertz(dl, ct[k, C_KH], pr[KS]) - pr[CN] * vn
             if Nf > 0.0:
                 a = ct[k, C_A1] * Nf ** (1.0 / 3.0)
                 b = ct[k, C_B1] * Nf ** (1.0 / 3.0)
@@ -525,6 +544,7 @@ class ReferenceModel:
         pr[OM1], pr[OM2], pr[VV] = V / p["r0"], 0.0, V
         modes = {"none": 0.0, "fastsim": 1.0, "coulomb": 2.0}
         pr[MODE1], pr[MODE2] = modes[tangential_front], modes[tangential_rear]
+        pr[KS] = p.get("support_stiffness", 0.0)
         self.pr = pr
         self.ct = self._contact_table()
         self.rec = (np.zeros((4, len(REC))), np.zeros((2, len(REC))))
@@ -602,7 +622,9 @@ class ReferenceModel:
             n_per = 2 if i == 0 else 1
             ang = self.delta if i == 0 else 0.0
             Nf = self.wheel_load[i] / (n_per * math.cos(ang))
-            dz.append(-(Nf / self.ct[k, C_KH]) ** (2.0 / 3.0) / math.cos(ang))
+            ks = self.pr[KS]
+            dz.append(-((Nf / self.ct[k, C_KH]) ** (2.0 / 3.0) + (Nf / ks if ks > 0 else 0.0))
+                      / math.cos(ang))
         a = self.p["half_wheelbase"]
         q[0] = 0.5 * (dz[0] + dz[1])
         q[3] = (dz[1] - dz[0]) / (2 * a)
