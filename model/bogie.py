@@ -193,6 +193,15 @@ class BogieModel:
         from model import statics
         return statics.static_equilibrium(self, tol=tol)
 
-    def simulate(self, duration=10.0, **kw):
-        from model import solver
-        return solver.simulate(self, duration, **kw)
+    def simulate(self, duration=10.0, solver="converged", **kw):
+        """Dynamic run. solver="converged" (default): Exudyn's DOPRI5 with its step held inside
+        the stability region (`model.solver.simulate`, keywords atol, max_step, start, ...);
+        "paper": MATLAB ode45's algorithm as the paper used it (`model.paper_solver.simulate_paper`,
+        keywords rtol, atol, start, refine, ...)."""
+        if solver == "converged":
+            from model.solver import simulate
+        elif solver == "paper":
+            from model.paper_solver import simulate_paper as simulate
+        else:
+            raise ValueError(f"solver must be 'converged' or 'paper', got {solver!r}")
+        return simulate(self, duration, **kw)

@@ -70,8 +70,30 @@ def perturb(model, q, perturbation):
     return q
 
 
+STARTS = ("equilibrium", "reference")
+
+
+def start_state(model, start="equilibrium", perturbation=None, initial_state=None):
+    """Initial (q0, qt0): initial_state if given; start="equilibrium": the static equilibrium plus
+    the perturbation (default DEFAULT_PERTURBATION); "reference": the unloaded reference
+    configuration q = 0 (contacts at first touch; load and gravity act from t = 0) plus the
+    perturbation only if given. Zero velocities. The static equilibrium is computed in both cases
+    (it sets the free-rolling spin rate)."""
+    if start not in STARTS:
+        raise ValueError(f"start must be one of {', '.join(STARTS)}, got {start!r}")
+    if initial_state is not None:
+        return tuple(np.asarray(v, dtype=float) for v in initial_state)
+    if not hasattr(model, "q_static"):
+        model.static_equilibrium()
+    if start == "reference":
+        q0 = perturb(model, np.zeros_like(model.q_static), perturbation)
+    else:
+        q0 = perturb(model, model.q_static, DEFAULT_PERTURBATION if perturbation is None else perturbation)
+    return q0, np.zeros_like(q0)
+
+
 def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, progress=None,
-             initial_state=None, max_step="auto"):
+             initial_state=None, max_step="auto", start="equilibrium"):
     """Integrate from the static equilibrium (plus perturbation) and return a result dict.
 
     The adaptive step is limited to max_step (s). "auto" = STABILITY_MARGIN / |lambda|_max of the
@@ -79,7 +101,7 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     stability edge of the stiff axle-box modes (measured: at h = 8e-4 s the axle-box RMS is 70 times
     too large with no rise in rejected steps), so the step is capped inside the stability region.
     The sensors store every step and the result is resampled by cubic splines on a uniform grid at
-    f_out (Hz).
+    f_out (Hz). start: "equilibrium" or "reference" (see `start_state`).
     Result: t (uniform grid at f_out), q, qt, qtt (n x 21), stats (steps, rejected_steps,
     rhs_evaluations, wall_time_s, real_time_factor). Raises DivergenceError, never returns a
     non-finite result.
@@ -96,13 +118,7 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     if not (isinstance(max_step, (int, float)) and max_step > 0):
         raise ValueError(f"max_step must be 'auto' or > 0 s, got {max_step!r}")
     model.max_step_used = float(max_step)
-    if initial_state is None:
-        if not hasattr(model, "q_static"):
-            model.static_equilibrium()
-        q0 = perturb(model, model.q_static, DEFAULT_PERTURBATION if perturbation is None else perturbation)
-        qt0 = np.zeros_like(q0)
-    else:
-        q0, qt0 = (np.asarray(v, dtype=float) for v in initial_state)
+    q0, qt0 = start_state(model, start, perturbation, initial_state)
     model.set_state(q0, qt0)
     sensors = {}
     for body in [model.frame, *model.wheelsets, *model.boxes.values()]:

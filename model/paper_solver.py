@@ -1,0 +1,123 @@
+"""The paper's solver: the Exudyn model integrated by a re-implementation of MATLAB's ode45.
+
+The paper integrated its equations with MATLAB's ``ode45`` at (most likely) its default tolerances.
+This module drives the Exudyn model's right-hand side from outside with `model.ode45.ode45`, so a
+run reproduces what that integrator does to this model (steps limited by stability, the
+oscillation at the stability edge, the sampling of the output). It is not a physically converged
+solver: use `model.solver.simulate` (the default) for that.
+
+State y = [q, q_t] (42); y' = [q_t, M(q)^-1 rhs(t, q, q_t)], with Exudyn's own mass matrix and
+generalized forces (``ComputeMassMatrix``, ``ComputeODE2RHS`` of a static-solver object, the
+routines model/statics.py and model/linearize.py use).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import exudyn as exu
+from scipy.interpolate import CubicSpline
+
+from model.bogie import NDOF
+from model.ode45 import ode45, SOLVER_NAME
+from model.solver import DivergenceError, LIMITS, start_state
+from model.statics import _solver
+
+SOLVER_LABEL = f"paper ({SOLVER_NAME})"
+
+
+class _LeftRange(Exception):
+    def __init__(self, t, q):
+        self.t, self.q = t, q
+
+
+def accelerations_function(model):
+    """fun(t, y) -> y' for y = [q, q_t] of the Exudyn model (sets the system's current state)."""
+    s = _solver(model)           # first: InitializeSolver resets the Current coordinates
+    mbs = model.mbs
+    sd = mbs.systemData
+    cur = exu.ConfigurationType.Current
+    n = NDOF
+    limit = LIMITS["translation"]
+
+    def fun(t, y):
+        q, qt = y[:n], y[n:]
+        if np.max(np.abs(q)) > limit:        # (NaN is caught by ode45's finiteness check)
+            raise _LeftRange(t, q.copy())
+        sd.SetODE2Coordinates(q, configuration=cur)
+        sd.SetODE2Coordinates_t(qt, configuration=cur)
+        sd.SetTime(t, cur)
+        s.ComputeODE2RHS(mbs)
+        s.ComputeMassMatrix(mbs)
+        out = np.empty(2 * n)
+        out[:n] = qt
+        out[n:] = np.linalg.solve(s.GetSystemMassMatrix(), s.GetSystemResidual()[:n])
+        return out
+
+    return fun
+
+
+def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, perturbation=None,
+                   progress=None, initial_state=None, start="equilibrium", refine=4):
+    """Integrate the model with MATLAB ode45's algorithm (`model.ode45`) and return a result dict.
+
+    rtol, atol: RelTol, AbsTol (MATLAB's defaults 1e-3, 1e-6); MaxStep 0.1 x duration; refine:
+    output points per step (MATLAB's Refine, default 4). start: "equilibrium" (static equilibrium
+    plus `perturbation`, default {y1: 1e-4, psi1: 1e-4}) or "reference" (q = 0, q_t = 0: every
+    coordinate zero, contacts at first touch, load and gravity acting from t = 0, the free-rolling
+    spin rate of the static solution; `perturbation` only if given); initial_state = (q0, qt0)
+    overrides both.
+    Returns the dict of `model.solver.simulate` (t, q, qt, qtt on the uniform grid at f_out,
+    resampled by cubic splines through the ode45 output points; stats; q0; qt0) plus
+    raw = {t, q, qt, qtt} at the ode45 output points (step ends and refine points, the paper's
+    sampling; qtt at refine points is the derivative of the continuous extension) and
+    steps = {t, h, err} (end time, size and normalised error of every accepted step).
+    Raises DivergenceError (time and state) for a non-finite solution or |q| beyond
+    model.solver.LIMITS.
+    """
+    if not (isinstance(duration, (int, float)) and math.isfinite(duration) and duration > 0):
+        raise ValueError(f"duration must be > 0 s, got {duration!r}")
+    for name, v in (("rtol", rtol), ("atol", atol)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+    if not f_out >= 100:
+        raise ValueError(f"f_out must be >= 100 Hz, got {f_out!r}")
+    q0, qt0 = start_state(model, start, perturbation, initial_state)
+    model.set_state(q0, qt0)
+    fun = accelerations_function(model)
+    model.contact_loads.evaluations = 0
+    wall0 = time.perf_counter()
+
+    def report(t, tf, wall):
+        if progress is not None:
+            progress(t, tf, wall)
+
+    try:
+        r = ode45(fun, (0.0, float(duration)), np.concatenate([q0, qt0]), rtol=rtol, atol=atol,
+                  refine=refine, progress=report if progress is not None else None)
+    except _LeftRange as err:
+        raise DivergenceError(err.t, err.q,
+                              f"a coordinate exceeds {LIMITS['translation']} (m or rad)") from None
+    wall = time.perf_counter() - wall0
+    if not r.success:
+        y = r.y_last if r.y_last is not None else np.full(2 * NDOF, np.nan)
+        raise DivergenceError(r.t_last, y[:NDOF], r.message)
+    n = NDOF
+    raw = {"t": r.t, "q": r.y[:, :n], "qt": r.y[:, n:], "qtt": r.yp[:, n:]}
+    tgrid = np.arange(int(round(duration * f_out)) + 1) / f_out
+    out = {k: CubicSpline(r.t, raw[k], axis=0)(tgrid) for k in ("q", "qt", "qtt")}
+    for k, v in out.items():
+        if not np.all(np.isfinite(v)):
+            raise DivergenceError(float(duration), r.y[-1, :n], f"non-finite {k}")
+    h = r.h_steps
+    stats = {"solver": SOLVER_LABEL, "rtol": float(rtol), "atol": float(atol), "refine": int(refine),
+             "start": start if initial_state is None else "initial_state",
+             "steps": int(r.n_steps), "rejected_steps": int(r.n_rejected),
+             "rhs_evaluations": int(r.n_fevals), "max_step_s": 0.1 * float(duration),
+             "median_step_s": float(np.median(h)), "min_step_s": float(np.min(h)),
+             "max_step_taken_s": float(np.max(h)),
+             "wall_time_s": wall, "real_time_factor": duration / wall,
+             "us_per_rhs": 1e6 * wall / max(1, r.n_fevals)}
+    return {"t": tgrid, **out, "stats": stats, "q0": q0, "qt0": qt0, "raw": raw,
+            "steps": {"t": r.t_steps, "h": h, "err": r.err_steps}}
