@@ -75,7 +75,8 @@ the mean longitudinal creepage of the loaded front contacts) in 22 unknowns (q a
 spin rate Omega_1), started from the reference configuration lowered by the Hertz approaches;
 this is the exact free-rolling condition that model/statics.py reaches by a fixed-point
 iteration on Omega_1. Dynamics: scipy.integrate.solve_ivp(RK45) on [q, q_t] with tight absolute
-and relative tolerances.
+and relative tolerances, or (method="paper") MATLAB ode45's algorithm from model/ode45.py, the
+one generic numerics module shared with model/ (no Exudyn).
 """
 from __future__ import annotations
 
@@ -87,6 +88,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
 from scipy.optimize import root
 
 from contact.fastsim import fastsim_kernel
@@ -682,10 +684,22 @@ class ReferenceModel:
             D[:, j] = -(self.rhs(q, dq) - self.rhs(q, -dq)) / (2 * hv)
         return self.mass_matrix(q), D, K
 
-    def simulate(self, duration, q0=None, qt0=None, t_eval=None, rtol=1e-10, atol_q=1e-12,
-                 atol_v=1e-9, perturbation=None, f_out=5000.0):
-        """Integrate with solve_ivp(RK45). Default start: static equilibrium + the default
-        perturbation {y1: 1e-4, psi1: 1e-4}, zero velocities. Returns dict(t, q, qt, qtt, stats)."""
+    def simulate(self, duration, q0=None, qt0=None, t_eval=None, rtol=None, atol_q=1e-12,
+                 atol_v=1e-9, perturbation=None, f_out=5000.0, method="RK45", atol=1e-6):
+        """Integrate the reference ODE. Default start: static equilibrium + the default
+        perturbation {y1: 1e-4, psi1: 1e-4}, zero velocities. Returns dict(t, q, qt, qtt, stats).
+
+        method="RK45" (default): scipy's solve_ivp(RK45), rtol (default 1e-10) and the absolute
+        tolerances atol_q, atol_v of the coordinates and velocities, output at t_eval (default
+        the uniform grid at f_out).
+        method="paper": MATLAB ode45's algorithm (model/ode45.py, generic numerics, shared with the
+        Exudyn model's paper solver) at rtol (default 1e-3) and the scalar atol (default 1e-6),
+        MaxStep 0.1 x duration, Refine 4; the result is resampled on the uniform grid at f_out by
+        cubic splines through the ode45 output points and also carries raw = {t, q, qt, qtt} at
+        those points and steps = {t, h, err} of the accepted steps.
+        """
+        if method not in ("RK45", "paper"):
+            raise ValueError(f"method must be 'RK45' or 'paper', got {method!r}")
         if q0 is None:
             qs = self.q_static if self.q_static is not None else self.static_equilibrium()
             q0 = qs.copy()
@@ -702,10 +716,13 @@ class ReferenceModel:
         def f(t, y):
             nev[0] += 1
             return _ode(y, pr, ct, *rec)
+        if method == "paper":
+            return self._simulate_paper(f, duration, y0, 1e-3 if rtol is None else rtol, atol,
+                                        t_eval)
         atol = np.concatenate([np.full(N, atol_q), np.full(N, atol_v)])
         w0 = time.perf_counter()
-        sol = solve_ivp(f, (0.0, duration), y0, method="RK45", t_eval=t_eval, rtol=rtol,
-                        atol=atol, dense_output=False)
+        sol = solve_ivp(f, (0.0, duration), y0, method="RK45", t_eval=t_eval,
+                        rtol=1e-10 if rtol is None else rtol, atol=atol, dense_output=False)
         wall = time.perf_counter() - w0
         if not sol.success:
             raise RuntimeError(f"reference integration failed: {sol.message}")
@@ -715,3 +732,21 @@ class ReferenceModel:
         return {"t": sol.t, "q": q, "qt": qt, "qtt": qtt,
                 "stats": {"rhs_evaluations": nev[0], "wall_time_s": wall,
                           "real_time_factor": wall / duration, "steps": int((nev[0] - 2) / 6)}}
+
+    @staticmethod
+    def _simulate_paper(f, duration, y0, rtol, atol, t_grid):
+        from model.ode45 import ode45, SOLVER_NAME
+        w0 = time.perf_counter()
+        r = ode45(f, (0.0, float(duration)), y0, rtol=rtol, atol=atol)
+        wall = time.perf_counter() - w0
+        if not r.success:
+            raise RuntimeError(f"reference integration failed: {r.message}")
+        raw = {"t": r.t, "q": r.y[:, :N], "qt": r.y[:, N:], "qtt": r.yp[:, N:]}
+        out = {k: CubicSpline(r.t, raw[k], axis=0)(t_grid) for k in ("q", "qt", "qtt")}
+        return {"t": np.asarray(t_grid), **out, "raw": raw,
+                "steps": {"t": r.t_steps, "h": r.h_steps, "err": r.err_steps},
+                "stats": {"solver": f"paper ({SOLVER_NAME})", "rtol": float(rtol),
+                          "atol": float(atol), "rhs_evaluations": r.n_fevals, "wall_time_s": wall,
+                          "real_time_factor": duration / wall, "steps": r.n_steps,
+                          "rejected_steps": r.n_rejected,
+                          "median_step_s": float(np.median(r.h_steps))}}
