@@ -178,7 +178,9 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
             raise DivergenceError(t_end, mbs.systemData.GetODE2Coordinates(), f"non-finite {kind}")
         out[kind] = arr
     mbs.SetPostStepUserFunction(0)
+    t_steps = np.unique(raw["q"][model.frame.name][1][:, 0])     # the sensors store every step
     stats = {"steps": steps, "rejected_steps": rejected, "max_step_s": model.max_step_used,
+             "median_step_s": float(np.median(np.diff(t_steps))) if len(t_steps) > 1 else None,
              "rhs_evaluations": int(model.contact_loads.evaluations),
              "wall_time_s": wall, "real_time_factor": duration / wall,
              "us_per_rhs": 1e6 * wall / max(1, model.contact_loads.evaluations)}

@@ -1,6 +1,14 @@
 """The paper's nominal case: 50 km/h, 10 t, 10 s on the two-roller rig (Figures 10-15).
 
     python -m scenarios.nominal [--speed 50] [--load 10] [--duration 10] [--params FILE] [--out DIR]
+                                [--solver converged|paper] [--rtol R] [--atol A]
+                                [--start equilibrium|reference]
+
+--solver converged (default): Exudyn's DOPRI5 with the step held inside the stability region;
+--solver paper: MATLAB ode45's algorithm, as the paper integrated its model (model/paper_solver.py;
+not a converged solution). Tolerances: paper rtol 1e-3 / atol 1e-6 by default, converged atol 1e-8
+(no rtol). --start reference: from the unloaded reference configuration (q = 0) instead of the
+static equilibrium plus the default perturbation.
 
 Writes timeseries.npz, summary.json and fig10..fig15 PNGs into --out (default results/nominal).
 """
@@ -8,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import time
 from pathlib import Path
@@ -16,7 +25,7 @@ import numpy as np
 
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
-        atol=1e-8, f_out=5000.0, quiet=False):
+        atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium"):
     from model.bogie import BogieModel, STATE_NAMES, NDOF
     from model.parameters import load_parameters
     from model import postprocess as pp
@@ -32,13 +41,28 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         if not quiet:
             print(f"  t = {t:6.2f} / {d:g} s   wall {wall:6.1f} s", file=sys.stderr, flush=True)
 
-    res = model.simulate(duration, atol=atol, f_out=f_out, progress=progress)
+    if solver == "paper":
+        rtol = 1e-3 if rtol is None else rtol
+        atol = 1e-6 if atol is None else atol
+        kw = {"rtol": rtol}
+    else:
+        if rtol is not None:
+            raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
+        atol = 1e-8 if atol is None else atol
+        kw = {}
+    res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
+                         start=start, **kw)
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     acc = pp.box_accelerations(res)
+    extra = {}
+    if "raw" in res:   # the paper solver: its own output points and accepted steps
+        extra = {**{f"raw_{k}": v for k, v in res["raw"].items()},
+                 **{f"step_{k}": v for k, v in res["steps"].items()}}
     np.savez_compressed(outdir / "timeseries.npz", t=res["t"], q=res["q"], qt=res["qt"],
-                        names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()})
+                        names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()},
+                        **extra)
     static_n = {}
     for w, rec in (("w1", front), ("w2", rear)):
         names = ([f"{w}L_front", f"{w}L_rear", f"{w}R_front", f"{w}R_rear"] if rec.shape[0] == 4
@@ -61,13 +85,18 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "front_spin_rate_rad_s": model.spin_rate[0],
         "rms_window_s": [t0, duration],
         "rms_acc_m_s2": rms, "psd_peaks_hz": peaks,
-        "atol": atol, "output_rate_hz": f_out,
-        "perturbation": {"y1": 1e-4, "psi1": 1e-4},
+        "solver": st.get("solver", "converged (Exudyn DOPRI5, step within the stability region)"),
+        "rtol": rtol if solver == "paper" else None, "atol": atol, "start": start,
+        "median_step_s": st.get("median_step_s"),
+        "output_rate_hz": f_out,
+        "perturbation": {"y1": 1e-4, "psi1": 1e-4} if start == "equilibrium" else {},
         "static_state": dict(zip(STATE_NAMES, map(float, q_static))),
         "parameters": p.source_file,
     }
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    files = pp.save_figures(res, spectra, outdir, f"({speed:g} km/h, {load:g} t)")
+    label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
+             if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
+    files = pp.save_figures(res, spectra, outdir, label)
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
@@ -81,7 +110,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         print(f"wrote {outdir}/summary.json, timeseries.npz, {', '.join(files)}", file=sys.stderr)
         print(f"{duration:g} s simulated in {st['wall_time_s']:.1f} s wall "
               f"(real-time factor {st['real_time_factor']:.2f}), {st['steps']} steps, "
-              f"{st['rhs_evaluations']} rhs evaluations", file=sys.stderr)
+              f"{st['rhs_evaluations']} rhs evaluations; solver {summary['solver']}, "
+              f"atol {atol:g}" + (f", rtol {rtol:g}" if solver == "paper" else "")
+              + f", start {start}", file=sys.stderr)
         for k in rms:
             print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks {', '.join(f'{f:.1f}' for f in peaks[k])} Hz",
                   file=sys.stderr)
@@ -97,14 +128,33 @@ def main(argv=None):
     ap.add_argument("--out", default="results/nominal")
     ap.add_argument("--rig", default="two-roller",
                     choices=["two-roller", "one-roller", "both-driven", "track"])
-    ap.add_argument("--atol", type=float, default=1e-8, help="absolute tolerance, > 0")
+    ap.add_argument("--solver", default="converged",
+                    help="converged (default: Exudyn DOPRI5 within its stability region) or paper "
+                         "(MATLAB ode45's algorithm, as the paper used it)")
+    ap.add_argument("--rtol", type=float, default=None,
+                    help="relative tolerance, > 0 (--solver paper only; default 1e-3)")
+    ap.add_argument("--atol", type=float, default=None,
+                    help="absolute tolerance, > 0 (default 1e-8 converged, 1e-6 paper)")
+    ap.add_argument("--start", default="equilibrium",
+                    help="equilibrium (default: static equilibrium + perturbation) or reference "
+                         "(unloaded reference configuration q = 0, load acting from t = 0)")
     ap.add_argument("--quiet", action="store_true")
     a = ap.parse_args(argv)
     if not a.duration > 0:
         ap.exit(2, f"error: --duration must be > 0 s, got {a.duration}\n")
+    if a.solver not in ("converged", "paper"):
+        ap.exit(2, f"error: --solver must be converged or paper, got {a.solver!r}\n")
+    if a.start not in ("equilibrium", "reference"):
+        ap.exit(2, f"error: --start must be equilibrium or reference, got {a.start!r}\n")
+    for opt, v in (("--rtol", a.rtol), ("--atol", a.atol)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            ap.exit(2, f"error: {opt} must be a finite number > 0, got {v}\n")
+    if a.rtol is not None and a.solver != "paper":
+        ap.exit(2, "error: --rtol applies to --solver paper only (the converged solver uses --atol)\n")
     from model.solver import DivergenceError
     try:
-        run(a.speed, a.load, a.duration, a.params, a.out, a.rig, a.atol, quiet=a.quiet)
+        run(a.speed, a.load, a.duration, a.params, a.out, a.rig, a.atol, quiet=a.quiet,
+            solver=a.solver, rtol=a.rtol, start=a.start)
     except (ValueError, FileNotFoundError) as err:
         msg = str(err).replace("speed_kmh", "--speed (speed_kmh)").replace("load_t", "--load (load_t)")
         ap.exit(2, f"error: {msg}\n")
