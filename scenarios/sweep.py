@@ -3,12 +3,15 @@
     python -m scenarios.sweep [--speeds 10:130:5] [--loads 0:20:2] [--duration 10]
                               [--out results/sweep] [--workers N] [--params FILE]
                               [--rig two-roller] [--scheduler ADDRESS]
+                              [--solver converged|paper] [--rtol R] [--atol A]
+                              [--start equilibrium|reference]
 
 ``--speeds`` (km/h) and ``--loads`` (t) take a list ``20,60`` or an inclusive range
 ``start:stop:step``. The default is the paper's grid: 25 speeds x 11 loads = 275 runs of 10 s.
 
 One case = ``BogieModel(params, speed, load, rig, graphics=False)``, ``static_equilibrium()``,
-``simulate(duration)`` (the solver's default atol, default perturbation), then
+``simulate(duration)`` (the solver's default atol, default perturbation; ``--solver paper``:
+MATLAB ode45's algorithm at --rtol/--atol, default 1e-3/1e-6; ``--start reference``: from q = 0), then
 ``postprocess.summarize_boxes(result, 5000 Hz)``: RMS of the vertical acceleration of each axle
 box (ab1L, ab1R, ab2L, ab2R, transient excluded) and its PSD peaks. A case ends ``ok``,
 ``diverged`` (with the time; the sweep goes on) or ``error`` (with the message).
@@ -20,7 +23,8 @@ written at once and atomically to ``OUT/cases/<key>.json``; running the same com
 skips the finished cases, so an interrupted sweep loses only the cases that were running. The
 key (`case_key`) hashes everything that determines a result: SWEEP_SCHEMA, the contents of
 model/*.py and contact/*.py and the versions of exudyn/numpy/scipy/numba (`code_version`), the
-parameter file's *content*, speed, load, duration, rig, atol, output rate and the test hook
+parameter file's *content*, speed, load, duration, rig, solver, rtol, atol, start, output rate
+and the test hook
 ``force_diverge``. Changing any of them reruns the case; bump SWEEP_SCHEMA when the
 summarisation in this file changes.
 
@@ -142,6 +146,18 @@ def _check_grid(speeds, loads, duration, workers, rig):
     return speeds, loads, float(duration), workers
 
 
+def _check_solver(solver, rtol, atol, start):
+    if solver not in ("converged", "paper"):
+        raise UsageError(f"--solver: must be converged or paper, got {solver!r}")
+    for opt, v in (("--rtol", rtol), ("--atol", atol)):
+        if v is not None and not (math.isfinite(v) and v > 0):
+            raise UsageError(f"{opt}: must be a finite number > 0, got {v}")
+    if rtol is not None and solver != "paper":
+        raise UsageError("--rtol: applies to --solver paper only (the converged solver uses --atol)")
+    if start not in ("equilibrium", "reference"):
+        raise UsageError(f"--start: must be equilibrium or reference, got {start!r}")
+
+
 # --------------------------------------------------------------------------------------------
 # specs and cache keys
 def code_version(root=None):
@@ -167,14 +183,17 @@ def _default_params_file():
 
 
 def make_spec(speed, load, duration=10.0, rig="two-roller", params=None, atol=None,
-              f_out=F_OUT, force_diverge=None, params_text=None, code=None):
+              f_out=F_OUT, force_diverge=None, params_text=None, code=None, solver="converged",
+              rtol=None, start="equilibrium"):
     """A case description (plain dict, picklable). params: file path (None = default set);
-    its content travels in the spec, so workers elsewhere need no access to the file."""
+    its content travels in the spec, so workers elsewhere need no access to the file.
+    solver "converged" or "paper"; rtol, atol None = that solver's default."""
     path = Path(params) if params else _default_params_file()
     if params_text is None:
         params_text = path.read_text()
     spec = {"speed_kmh": float(speed), "load_t": float(load), "duration_s": float(duration),
             "rig": rig, "atol": None if atol is None else float(atol), "f_out_hz": float(f_out),
+            "solver": solver, "rtol": None if rtol is None else float(rtol), "start": start,
             "params_path": str(path), "params_text": params_text,
             "params_sha256": hashlib.sha256(params_text.encode()).hexdigest(),
             "code_version": code or code_version()}
@@ -189,12 +208,15 @@ def _normalize(spec):
     if "params_text" not in s:
         base = make_spec(s["speed_kmh"], s["load_t"], s.get("duration_s", 10.0),
                          s.get("rig", "two-roller"), s.get("params_path"), s.get("atol"),
-                         s.get("f_out_hz", F_OUT), s.get("force_diverge"))
+                         s.get("f_out_hz", F_OUT), s.get("force_diverge"),
+                         solver=s.get("solver", "converged"), rtol=s.get("rtol"),
+                         start=s.get("start", "equilibrium"))
         base.update(s)
         s = base
     s.setdefault("params_sha256", hashlib.sha256(s["params_text"].encode()).hexdigest())
     s.setdefault("code_version", code_version())
-    for k, d in (("duration_s", 10.0), ("rig", "two-roller"), ("atol", None), ("f_out_hz", F_OUT)):
+    for k, d in (("duration_s", 10.0), ("rig", "two-roller"), ("atol", None), ("f_out_hz", F_OUT),
+                 ("solver", "converged"), ("rtol", None), ("start", "equilibrium")):
         s.setdefault(k, d)
     return s
 
@@ -207,6 +229,8 @@ def case_key(spec):
            "speed_kmh": float(s["speed_kmh"]), "load_t": float(s["load_t"]),
            "duration_s": float(s["duration_s"]), "rig": s["rig"],
            "atol": None if s["atol"] is None else float(s["atol"]),
+           "solver": s["solver"], "rtol": None if s["rtol"] is None else float(s["rtol"]),
+           "start": s["start"],
            "f_out_hz": float(s["f_out_hz"]), "force_diverge": s.get("force_diverge")}
     return hashlib.sha256(json.dumps(det, sort_keys=True).encode()).hexdigest()[:32]
 
@@ -248,7 +272,8 @@ def run_case(spec):
     res = {"key": key, "spec": public, "status": "error", "rms": None, "psd_peaks": None,
            "diverged_at_s": None, "message": "", "steps": None, "rejected_steps": None,
            "rhs_evaluations": None, "sim_wall_time_s": None, "real_time_factor": None,
-           "rms_window_s": None, "atol_used": spec["atol"], "worker_code_version": None,
+           "rms_window_s": None, "atol_used": spec["atol"], "rtol_used": spec["rtol"],
+           "median_step_s": None, "worker_code_version": None,
            "pid": os.getpid(), "host": socket.gethostname(), "started_unix": time.time()}
     w0 = time.perf_counter()
     with _CASE_LOCK, contextlib.redirect_stdout(io.StringIO()):
@@ -260,9 +285,14 @@ def run_case(spec):
             if "v" not in _WORKER_CODE:
                 _WORKER_CODE["v"] = code_version(Path(solver.__file__).resolve().parents[1])
             res["worker_code_version"] = _WORKER_CODE["v"]
+            import inspect
+            from model import paper_solver
+            sim = paper_solver.simulate_paper if spec["solver"] == "paper" else solver.simulate
+            defaults = inspect.signature(sim).parameters
             if res["atol_used"] is None:
-                import inspect
-                res["atol_used"] = inspect.signature(solver.simulate).parameters["atol"].default
+                res["atol_used"] = defaults["atol"].default
+            if res["rtol_used"] is None and spec["solver"] == "paper":
+                res["rtol_used"] = defaults["rtol"].default
             params = _load_params_text(spec["params_text"], spec["params_sha256"])
             saved = dict(solver.LIMITS)
             if spec.get("force_diverge") is not None:
@@ -271,8 +301,9 @@ def run_case(spec):
                 model = BogieModel(params, spec["speed_kmh"], spec["load_t"], spec["rig"],
                                    graphics=False)
                 model.static_equilibrium()
-                kw = {} if spec["atol"] is None else {"atol": spec["atol"]}
-                result = model.simulate(spec["duration_s"], f_out=spec["f_out_hz"], **kw)
+                kw = {k: spec[k] for k in ("atol", "rtol") if spec[k] is not None}
+                result = model.simulate(spec["duration_s"], f_out=spec["f_out_hz"],
+                                        solver=spec["solver"], start=spec["start"], **kw)
             finally:
                 solver.LIMITS.clear()
                 solver.LIMITS.update(saved)
@@ -281,7 +312,7 @@ def run_case(spec):
             res.update(status="ok", rms=rms, psd_peaks=peaks, steps=st["steps"],
                        rejected_steps=st["rejected_steps"], rhs_evaluations=st["rhs_evaluations"],
                        sim_wall_time_s=st["wall_time_s"], real_time_factor=st["real_time_factor"],
-                       rms_window_s=[t0, spec["duration_s"]])
+                       rms_window_s=[t0, spec["duration_s"]], median_step_s=st.get("median_step_s"))
         except Exception as err:  # noqa: BLE001 - a failing case is a result, not a crash
             if solver is not None and isinstance(err, solver.DivergenceError):
                 res.update(status="diverged", diverged_at_s=float(err.t), message=str(err)[:600])
@@ -552,12 +583,14 @@ def _run_dask(todo, scheduler, record, should_stop):
 
 def run_sweep(speeds, loads, duration=10.0, out="results/sweep", workers=None, params=None,
               rig="two-roller", scheduler=None, progress=True, *, max_cases=None,
-              force_diverge=None, atol=None, figures=True):
+              force_diverge=None, atol=None, figures=True, solver="converged", rtol=None,
+              start="equilibrium"):
     """Run the grid speeds x loads (lists or strings like '10:130:5'), skipping cached cases.
     Returns the CSV rows (dicts, sorted by load then speed). max_cases: stop after that many
     newly finished cases (cases already running are still recorded). force_diverge: LIMIT for
     all cases or {(speed, load): LIMIT} (test hook)."""
     speeds, loads, duration, workers = _check_grid(speeds, loads, duration, workers, rig)
+    _check_solver(solver, rtol, atol, start)
     if params is not None and not Path(params).is_file():
         raise UsageError(f"--params: parameter file not found: {params}")
     out = Path(out)
@@ -566,7 +599,8 @@ def run_sweep(speeds, loads, duration=10.0, out="results/sweep", workers=None, p
     params_text = Path(params or _default_params_file()).read_text()
     code = code_version()
     specs = [make_spec(v, m, duration, rig, params, atol, F_OUT, _force_for(force_diverge, v, m),
-                       params_text=params_text, code=code) for m in loads for v in speeds]
+                       params_text=params_text, code=code, solver=solver, rtol=rtol, start=start)
+             for m in loads for v in speeds]
     keys = [case_key(s) for s in specs]
     results = {k: _load_case(cases_dir, k) for k in keys}
     todo = [s for s, k in zip(specs, keys) if results[k] is None]
@@ -642,6 +676,13 @@ def main(argv=None):
     ap.add_argument("--scheduler", default=None, help="dask.distributed scheduler address")
     ap.add_argument("--quiet", action="store_true", help="no progress display")
     ap.add_argument("--force-diverge", type=float, default=None, help=argparse.SUPPRESS)
+    ap.add_argument("--solver", default="converged",
+                    help="converged (default) or paper (MATLAB ode45's algorithm)")
+    ap.add_argument("--rtol", default=None, help="relative tolerance > 0, --solver paper only "
+                                                 "(default 1e-3)")
+    ap.add_argument("--atol", default=None,
+                    help="absolute tolerance > 0 (default 1e-8 converged, 1e-6 paper)")
+    ap.add_argument("--start", default="equilibrium", help="equilibrium (default) or reference")
     try:
         a = ap.parse_args(argv)
         try:
@@ -655,6 +696,14 @@ def main(argv=None):
             except ValueError:
                 raise UsageError(f"--workers: not an integer: {a.workers!r}") from None
         _check_grid(a.speeds, a.loads, duration, workers, a.rig)
+        tol = {}
+        for opt in ("rtol", "atol"):
+            v = getattr(a, opt)
+            try:
+                tol[opt] = None if v is None else float(v)
+            except ValueError:
+                raise UsageError(f"--{opt}: not a number: {v!r}") from None
+        _check_solver(a.solver, tol["rtol"], tol["atol"], a.start)
         if a.params is not None:
             if not Path(a.params).is_file():
                 raise UsageError(f"--params: parameter file not found: {a.params}")
@@ -668,7 +717,8 @@ def main(argv=None):
         return 2
     try:
         table = run_sweep(a.speeds, a.loads, duration, a.out, workers, a.params, a.rig,
-                          a.scheduler, progress=not a.quiet, force_diverge=a.force_diverge)
+                          a.scheduler, progress=not a.quiet, force_diverge=a.force_diverge,
+                          solver=a.solver, rtol=tol["rtol"], atol=tol["atol"], start=a.start)
     except KeyboardInterrupt:
         return 130
     counts = {}
