@@ -50,14 +50,36 @@ def regularised_coulomb(vt1, vt2, normal_force, mu, v_eps):
 
 
 @njit(cache=True)
+def support_series_force(d, kh, ks):
+    """Normal force of a Hertz contact N = kh d_H^1.5 in series with a linear support spring
+    N = ks d_s, for the total approach d = d_H + d_s > 0 (ks <= 0: rigid support, d_H = d).
+    d_H solves x + (kh / ks) x^1.5 = d; the left side is convex and increasing, so Newton from
+    x = d (an upper bound) decreases monotonically to the root."""
+    if ks <= 0.0:
+        return kh * d * math.sqrt(d)
+    c = kh / ks
+    x = d
+    for _ in range(100):
+        r = math.sqrt(x)
+        g = x + c * x * r - d
+        dx = g / (1.0 + 1.5 * c * r)
+        x -= dx
+        if dx <= 1e-15 * x:
+            break
+    return kh * x * math.sqrt(x)
+
+
+@njit(cache=True)
 def wheelset_forces(q4, v4, x_ws, kind, sigma, alpha, centre, rm, rc, omega_s, kh, a1, b1,
                     l1a, l2a, l3a, r0, e0, gamma, Omega, V, mu, cn, v_eps, kf, cf, mode,
-                    nx, ny, klin, t, vsx, harm_s, harm_w, flat, rough_th, rough_dr,
+                    nx, ny, klin, ks, t, vsx, harm_s, harm_w, flat, rough_th, rough_dr,
                     out_f, out_m, rec):
     """Resultant contact force out_f and moment out_m (about the wheelset centre, global axes).
 
     q4 = (z, y, phi, psi), v4 their rates. rec[k] receives the REC quantities of contact k.
     klin > 0 replaces the Hertz law by a linear contact spring N = klin * approach (tests).
+    ks > 0: the support (roller, rail) yields along the contact normal like a linear spring ks in
+    series with the Hertz contact (`support_series_force`); ks = 0: rigid support.
     t: time (for the material angles of irregularities); vsx[k]: x-velocity of support k's surface
     (a rail seen from a bogie moving at V: -V); harm_s[k], harm_w[k]: harmonic radius deviations
     (rows A, n, phase) of support k and of the wheel at contact k; flat[k] = (depth, length,
@@ -105,7 +127,7 @@ def wheelset_forces(q4, v4, x_ws, kind, sigma, alpha, centre, rm, rc, omega_s, k
         if klin > 0.0:
             N = klin * dlt - cn * vn
         else:
-            N = kh[k] * dlt * math.sqrt(dlt) - cn * vn
+            N = support_series_force(dlt, kh[k], ks) - cn * vn
         if N <= 0.0:
             continue
         a = a1[k] * N ** (1.0 / 3.0)
@@ -160,7 +182,7 @@ class WheelsetContact:
                  tangential, speed, spin_rate, roller_radius, flange_stiffness,
                  flange_clearance, normal_damping=0.0, v_eps=1e-3,
                  wheel_transverse_radius=math.inf, nx=40, ny=12, linear_stiffness=0.0,
-                 rail_speed=0.0, excitation=None):
+                 rail_speed=0.0, excitation=None, support_stiffness=0.0):
         if tangential not in TANGENTIAL:
             raise ValueError(f"tangential must be one of {sorted(TANGENTIAL)}, got {tangential!r}")
         if not mu > 0:
@@ -202,13 +224,17 @@ class WheelsetContact:
         if linear_stiffness < 0:
             raise ValueError(f"linear_stiffness must be >= 0 N/m, got {linear_stiffness!r}")
         self.klin = float(linear_stiffness)
+        if not (support_stiffness >= 0 and math.isfinite(support_stiffness)):
+            raise ValueError(f"support_stiffness must be >= 0 N/m (0 = rigid), got {support_stiffness!r}")
+        self.ks = float(support_stiffness)
         self.f, self.m = np.zeros(3), np.zeros(3)
         self.rec = np.zeros((n, NREC))
         L = layout
         self._pre = (self.x_ws, L.kind, L.sigma, L.alpha, np.ascontiguousarray(L.centre), L.rm,
                       L.rc, self.omega_s, self.kh, self.a1, self.b1, self.l1a, self.l2a, self.l3a,
                       self.r0, self.e0, self.gamma, self.Omega, max(self.V, 1e-12), self.mu,
-                      self.cn, self.v_eps, self.kf, self.cf, self.mode, self.nx, self.ny, self.klin)
+                      self.cn, self.v_eps, self.kf, self.cf, self.mode, self.nx, self.ny, self.klin,
+                      self.ks)
         self._post = (self.vsx, self.harm_s, self.harm_w, self.flat, self.rough_th, self.rough_dr)
 
     def set_excitation(self, excitation=None):
@@ -287,10 +313,12 @@ class WheelsetContact:
         return self.f, self.m, self.rec, ff
 
     def approach_for_force(self, k, normal_force):
-        """Approach (m) of contact k that carries ``normal_force``: (N / K_H)^(2/3) (Hertz)."""
+        """Approach (m) of contact k that carries ``normal_force``: (N / K_H)^(2/3) (Hertz), plus
+        N / k_s with a flexible support."""
         if self.klin > 0:
             return normal_force / self.klin
-        return (normal_force / self.kh[k]) ** (2.0 / 3.0)
+        support = normal_force / self.ks if self.ks > 0 else 0.0
+        return (normal_force / self.kh[k]) ** (2.0 / 3.0) + support
 
     def potential(self, q4):
         """Elastic energy stored in the normal contacts and the flange spring (J)."""
@@ -304,8 +332,12 @@ class WheelsetContact:
                                     L.centre[k], float(L.rm[k]), float(L.rc[k]), c, A,
                                     self.r0, self.e0, self.gamma)[0]
             if gap < 0:
-                e += (0.5 * self.klin * gap ** 2 if self.klin > 0
-                      else 0.4 * self.kh[k] * (-gap) ** 2.5)
+                if self.klin > 0:
+                    e += 0.5 * self.klin * gap ** 2
+                else:   # Hertz 0.4 K_H d_H^2.5 plus the support spring N^2 / (2 k_s)
+                    N = support_series_force(-gap, self.kh[k], self.ks)
+                    dH = (N / self.kh[k]) ** (2.0 / 3.0)
+                    e += 0.4 * self.kh[k] * dH ** 2.5 + (0.5 * N * N / self.ks if self.ks > 0 else 0.0)
         u = y - self.r0 * A[1, 2]
         if self.kf > 0 and abs(u) > self.cf:
             e += 0.5 * self.kf * (abs(u) - self.cf) ** 2

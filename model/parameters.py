@@ -32,8 +32,10 @@ RANGES = {
     "young": POS, "poisson": (0.0, 0.5), "shear_modulus": POS, "mu": (1e-6, 2.0),
     "normal_damping": NONNEG, "v_eps": POS, "flange_stiffness": NONNEG,
     "flange_clearance": NONNEG, "fastsim_nx": (2, 400), "fastsim_ny": (2, 400),
-    "gravity": NONNEG,
+    "gravity": NONNEG, "support_stiffness": NONNEG,
 }
+# parameters a file may omit, with the value that leaves the model as before
+OPTIONAL = {"support_stiffness": 0.0}
 INTEGER = {"fastsim_nx", "fastsim_ny"}
 
 
@@ -145,6 +147,11 @@ def load_parameters(path: str | Path | None = None) -> Parameters:
             values[name] = entry["value"]
             prov[name] = {"unit": entry.get("unit", ""), "source": src, "note": entry["note"],
                           "section": section}
+    for name, default in OPTIONAL.items():
+        if name not in values:
+            values[name] = default
+            prov[name] = {"unit": "", "source": "estimate", "section": "",
+                          "note": "not in the file: the default (rigid supports)"}
     try:
         validate(values)
     except ValueError as err:

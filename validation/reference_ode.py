@@ -129,7 +129,7 @@ def _series_hertz(d, kh, ks):
     With u = sqrt(d_H): d = u^2 + (kh/ks) u^3, convex and increasing in u > 0, so Newton from
     u = sqrt(d) (an upper bound) decreases monotonically to the root."""
     if ks <= 0.0:
-        return kh * d * math.sqrt(d)
+        return kh * d ** 1.5
     c = kh / ks
     u = math.sqrt(d)
     for _ in range(60):

@@ -420,24 +420,17 @@ def _conclusions(study, speed_rows, sl):
 
 def main(argv=None):
     from scenarios import cli
-    ap = cli.parser("validation.solver_artifact", __doc__) if hasattr(cli, "parser") else None
-    import argparse
-    if ap is None:
-        ap = argparse.ArgumentParser(prog="python -m validation.solver_artifact",
-                                     description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", default="results/solver_artifact",
-                    help="output folder (default: results/solver_artifact)")
+    ap = cli.Parser("validation.solver_artifact", __doc__)
+    ap.add_out()
     ap.add_argument("--model", choices=("reference", "exudyn"), default="reference",
-                    help="which implementation of the model to run (default: reference)")
-    ap.add_argument("--duration", type=float, default=1.0,
-                    help="simulated time of each run, s (default: 1.0; the second half is analysed)")
-    ap.add_argument("--quick", action="store_true", help="short runs on a small grid (tests)")
+                    help="which implementation of the model runs: the hand-derived reference ODE "
+                         "(faster) or the Exudyn model")
+    ap.add_argument("--duration", type=cli.Number("s", 0.05, 20.0), default=1.0,
+                    help="simulated time of each run (the second half is analysed)")
+    ap.add_argument("--quick", action="store_true",
+                    help="0.3 s runs on a small grid (for tests; lines are then coarse)")
     args = ap.parse_args(argv)
-    if not (math.isfinite(args.duration) and 0.05 <= args.duration <= 20):
-        ap.error(f"--duration must be in [0.05, 20] s, got {args.duration!r}")
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        ap.error(f"--out {out} exists and is not a folder")
     dur = 0.3 if args.quick else args.duration
     pairs = TOLERANCES[:2] if args.quick else TOLERANCES
     speeds = (50.0, 90.0) if args.quick else tuple(float(v) for v in range(20, 131, 10))
@@ -460,7 +453,7 @@ def main(argv=None):
         speed_rows[name] = speed_study(args.model, params, speeds, 10.0, dur, log)
         log(f"{name}: speed x load with the paper's solver")
         sl[name] = speed_load(args.model, params, sweep_speeds, loads, dur, log)
-    out.mkdir(parents=True, exist_ok=True)
+    cli.make_output_dir(out)
     files = figures(out, study, steps_res, None, spectra, speed_rows, sl)
     concl = _conclusions(study, speed_rows, sl)
     doc = {"model": args.model, "duration_s": dur, "operating_point": {"speed_kmh": 50.0, "load_t": 10.0},
