@@ -182,7 +182,7 @@ class WheelsetContact:
                  tangential, speed, spin_rate, roller_radius, flange_stiffness,
                  flange_clearance, normal_damping=0.0, v_eps=1e-3,
                  wheel_transverse_radius=math.inf, nx=40, ny=12, linear_stiffness=0.0,
-                 rail_speed=0.0, excitation=None, support_stiffness=0.0):
+                 rail_speed=0.0, excitation=None, support_stiffness=0.0, creep_reduction=1.0):
         if tangential not in TANGENTIAL:
             raise ValueError(f"tangential must be one of {sorted(TANGENTIAL)}, got {tangential!r}")
         if not mu > 0:
@@ -197,6 +197,10 @@ class WheelsetContact:
             raise ValueError("flange_stiffness and flange_clearance must be >= 0")
         self.layout, self.x_ws = layout, float(x_ws)
         self.r0, self.e0, self.gamma = float(r0), float(e0), float(gamma)
+        if not 0.0 < creep_reduction <= 1.0:
+            raise ValueError(f"creep_reduction must be in (0, 1], got {creep_reduction!r}")
+        self.creep_reduction = float(creep_reduction)
+        Gk = shear_modulus * self.creep_reduction   # FASTSIM: f = k G a b C (Kalker's x k)
         n = layout.n
         self.kh, self.a1, self.b1 = np.empty(n), np.empty(n), np.empty(n)
         self.l1a, self.l2a, self.l3a = np.empty(n), np.empty(n), np.empty(n)
@@ -208,9 +212,9 @@ class WheelsetContact:
             self.kh[k] = 1.0 / unit.approach ** 1.5
             self.a1[k], self.b1[k] = unit.a, unit.b
             c11, c22, c23, _ = creep_coefficients(unit.a, unit.b, poisson)
-            self.l1a[k] = 8.0 / (3.0 * shear_modulus * c11)
-            self.l2a[k] = 8.0 / (3.0 * shear_modulus * c22)
-            self.l3a[k] = math.pi * math.sqrt(unit.a / unit.b) / (4.0 * shear_modulus * c23)
+            self.l1a[k] = 8.0 / (3.0 * Gk * c11)
+            self.l2a[k] = 8.0 / (3.0 * Gk * c22)
+            self.l3a[k] = math.pi * math.sqrt(unit.a / unit.b) / (4.0 * Gk * c23)
         self.omega_s = np.array([(-speed / roller_radius if kk == geo.ROLLER else 0.0)
                                  for kk in layout.kind])
         # a rail seen from the bogie moving at rail_speed moves backwards

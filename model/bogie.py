@@ -149,7 +149,8 @@ class BogieModel:
                                p.normal_damping, p.v_eps, nx=p.fastsim_nx, ny=p.fastsim_ny,
                                linear_stiffness=klin, rail_speed=self.rail_speed,
                                excitation=excitation,
-                               support_stiffness=getattr(p, "support_stiffness", 0.0))
+                               support_stiffness=getattr(p, "support_stiffness", 0.0),
+                               creep_reduction=getattr(p, "creep_reduction", 1.0))
 
     def set_spin_rate(self, i, spin_rate):
         """Change the prescribed spin rate of wheelset i (rebuilds its contact object)."""

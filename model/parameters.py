@@ -33,9 +33,10 @@ RANGES = {
     "normal_damping": NONNEG, "v_eps": POS, "flange_stiffness": NONNEG,
     "flange_clearance": NONNEG, "fastsim_nx": (2, 400), "fastsim_ny": (2, 400),
     "gravity": NONNEG, "support_stiffness": NONNEG,
+    "creep_reduction": (1e-3, 1.0),
 }
 # parameters a file may omit, with the value that leaves the model as before
-OPTIONAL = {"support_stiffness": 0.0}
+OPTIONAL = {"support_stiffness": 0.0, "creep_reduction": 1.0}
 INTEGER = {"fastsim_nx", "fastsim_ny"}
 
 
@@ -151,7 +152,8 @@ def load_parameters(path: str | Path | None = None) -> Parameters:
         if name not in values:
             values[name] = default
             prov[name] = {"unit": "", "source": "estimate", "section": "",
-                          "note": "not in the file: the default (rigid supports)"}
+                          "note": "not in the file: the default (rigid supports, Kalker's "
+                                  "creep coefficients unreduced)"}
     try:
         validate(values)
     except ValueError as err:

@@ -561,7 +561,8 @@ class ReferenceModel:
         cg = 1.0 / math.sqrt(1.0 + gam * gam)
         delta = math.asin(d / (2.0 * (r0 + rR)))
         self.delta = delta
-        E, nu, Gs = p["young"], p["poisson"], p["shear_modulus"]
+        E, nu = p["young"], p["poisson"]
+        Gs = p["shear_modulus"] * p.get("creep_reduction", 1.0)   # creep coefficients k G a b C
         rows = []
         for i, (x, kind) in enumerate(((a, ROLLER), (-a, RAIL))):
             alphas = (delta, -delta) if kind == ROLLER else (0.0,)
