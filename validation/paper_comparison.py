@@ -1,28 +1,37 @@
-"""The paper's reported results beside ours.
+"""The paper's reported results beside ours: the converged solver and the paper's solver.
 
-    python -m validation.paper_comparison [--out results/paper_comparison] [--params model/y21_boglab_calibrated.toml]
-        [--duration 10] [--sweep-duration 2] [--workers 2] [--quick]
+    python -m validation.paper_comparison [--out results/paper_comparison]
+        [--params model/y21_boglab_paper.toml] [--duration 10] [--sweep-duration 2]
+        [--workers 2] [--rtol 1e-3] [--atol 1e-6] [--start reference] [--quick]
 
-Runs, with the parameter set --params (default: the calibrated set):
-  * the nominal case, 50 km/h, 10 t, --duration s (scenarios.nominal.run into DIR/nominal:
-    summary.json, timeseries.npz, fig10..fig15);
+Runs everything twice with the same parameter set --params (default: the paper-reproducing set
+model/y21_boglab_paper.toml), once with the converged solver (Exudyn DOPRI5 with its step inside
+the stability region, from the static equilibrium) and once with the paper's solver (MATLAB ode45,
+model/paper_solver.py, at --rtol / --atol from --start, default the unloaded reference
+configuration as the paper's 1.5e4 m/s^2 transient suggests):
+  * the nominal case, 50 km/h, 10 t, --duration s (scenarios.nominal.run into DIR/nominal and
+    DIR/paper_solver/nominal: summary.json, timeseries.npz, fig10..fig15);
   * the modal analysis of the linearized model at 50 km/h, 10 t (validation.calibrate.evaluate,
-    the same matching rule as the calibration);
-  * a reduced sweep (scenarios.sweep.run_sweep into DIR/sweep): loads 4, 10, 20 t (the three
-    loads at which the paper gives a threshold speed) x speeds 20..125 km/h in 15 km/h steps,
-    --sweep-duration s per case (the paper: 10..130 km/h in 5 km/h steps, 0..20 t in 2 t steps,
-    10 s). RMS window: scenarios.sweep / model.postprocess (transient excluded:
-    min(1 s, 20 % of the run)). Threshold rule: scenarios.sweep.thresholds.
-  --quick: 0.3 s nominal run, sweep of 10 t x {50, 80} km/h of 0.2 s (for tests; most amplitude
+    the same matching rule as the calibration) for the converged column; for the paper's-solver
+    column the natural-frequency targets are the spectral components of its run nearest to them;
+  * a reduced sweep (scenarios.sweep.run_sweep into DIR/sweep and DIR/paper_solver/sweep): loads
+    4, 10, 20 t (the three loads at which the paper gives a threshold speed) x speeds 20..125 km/h
+    in 15 km/h steps, --sweep-duration s per case (the paper: 10..130 km/h in 5 km/h steps, 0..20 t
+    in 2 t steps, 10 s). RMS window: model.postprocess (transient excluded: min(1 s, 20 % of the
+    run)). Threshold rule: scenarios.sweep.thresholds.
+  --quick: 0.3 s nominal runs, sweeps of 10 t x {50, 80} km/h of 0.2 s (for tests; most amplitude
   targets are then "not comparable").
 
-Writes DIR/paper_comparison.md (table + our figures beside the paper's descriptions) and
-DIR/paper_comparison.json: a list of {"name", "paper", "ours", "rel_diff", "verdict", "note"} with
-rel_diff = (ours - paper) / |paper| (null where either is not a number), verdict "matched" /
-"not matched" / "not comparable".  Tolerances (TOL): frequencies 5 %, amplitudes and ratios a
-factor of 2 (|ln(ours/paper)| <= ln 2), threshold speeds 15 km/h (one step of our grid).
+Writes DIR/paper_comparison.md (both columns, the conclusion on what in the paper is physics and
+what is numerics, our figures beside the paper's descriptions) and DIR/paper_comparison.json: a
+list of {"name", "paper", "ours", "relative_difference", "verdict", "note" (converged solver),
+"ours_paper_solver", "relative_difference_paper_solver", "verdict_paper_solver",
+"note_paper_solver"} ("rel_diff" repeats relative_difference), with relative difference =
+(ours - paper) / |paper| (null where either is not a number), verdict "matched" / "not matched" /
+"not comparable". Tolerances (TOL): frequencies 5 %, amplitudes and ratios a factor of 2
+(|ln(ours/paper)| <= ln 2), threshold speeds 15 km/h (one step of our grid).
 
-How our numbers are taken from the nominal run (window W = [t0, end], t0 = min(1 s, 0.2 x duration)
+How our numbers are taken from a nominal run (window W = [t0, end], t0 = min(1 s, 0.2 x duration)
 the transient end used by model.postprocess):
   amplitude of a signal = half its peak-to-peak in W (accelerations: also sqrt(2) x RMS, the
   amplitude of the equivalent sinusoid, which is the one compared); PSD peaks: model.postprocess
@@ -42,6 +51,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 CALIBRATED = ROOT / "model" / "y21_boglab_calibrated.toml"
+PAPER_SET = ROOT / "model" / "y21_boglab_paper.toml"
 SWEEP_LOADS = (4.0, 10.0, 20.0)
 SWEEP_SPEEDS = tuple(float(v) for v in range(20, 131, 15))   # 20, 35, ..., 125
 QUICK = {"duration": 0.3, "sweep_duration": 0.2, "loads": (10.0,), "speeds": (50.0, 80.0)}
@@ -297,6 +307,92 @@ def build_table(nm, modal, sw, quick, duration, sweep_duration, sweep_grid):
     return res
 
 
+def build_paper_solver_column(nm, sw, duration, sweep_duration, sweep_grid, settings):
+    """The paper's-solver column: {name: (ours, verdict, note)} for every target."""
+    short = duration < 9.5
+    grid = (f"reduced sweep {', '.join(f'{x:g}' for x in sweep_grid[1])} t x "
+            f"{', '.join(f'{x:g}' for x in sweep_grid[0])} km/h, {sweep_duration:g} s per case")
+    col = {}
+
+    def add(name, ours, note, verdict=None):
+        t = next(t for t in TARGETS if t[0] == name)
+        col[name] = (ours if ours is None or not _num(ours) else float(ours),
+                     verdict or verdict_for(t[3], ours, t[1]), f"{note} ({settings})")
+
+    peaks = nm["peaks"]
+    add("psd_peak_hz", nm["main_peak"], "largest PSD peak of ab1L after the transient: the "
+        "sustained line of ode45 on the stability edge of the front creep eigenvalue (its step "
+        "rate 1/h, validation/solver_artifact.py)")
+    add("psd_harmonic_hz", nm["harm"], "PSD maximum between 1.8 and 2.2 x the main peak, if above "
+        "1e-3 of its power" if nm["harm"] else "no second harmonic above 1e-3 of the line's power",
+        verdict=None if nm["harm"] else "not matched")
+    for name, f0 in (("natural_frequency_162_hz", 162.6), ("natural_frequency_284_hz", 284.0)):
+        near = min(peaks, key=lambda f: abs(f - f0)) if peaks else None
+        add(name, near, "the spectral component of the ode45 run nearest to the paper's (largest "
+            f"six: {', '.join(f'{x:.1f}' for x in peaks[:6])} Hz): side lines of the step-rate "
+            "line, not free modes")
+    for name in ("front_box_acc_amplitude_m_s2", "rear_box_acc_amplitude_m_s2"):
+        add(name, nm[name], "sqrt(2) x RMS after the transient; the size of the edge oscillation "
+            "is set by AbsTol (it scales with it, solver_artifact.json)")
+    add("front_rear_amplitude_ratio", nm["front_rear_amplitude_ratio"],
+        "ratio of the sustained front and rear amplitudes")
+    for name, what in (("front_wheelset_yaw_amplitude_rad", "psi1"),
+                       ("front_wheelset_vertical_oscillation_m", "z1"),
+                       ("rear_wheelset_vertical_oscillation_m", "z2")):
+        add(name, nm[name], f"half peak-to-peak of {what} after the transient")
+    add("rear_wheelset_lateral_total_m", nm["rear_wheelset_lateral_total_m"], "max - min of y2 over the run")
+    add("rear_boxes_lateral_drift_9s_m", nm["rear_boxes_lateral_drift_9s_m"],
+        f"change of the mean of y2L, y2R from {nm['t0']:g} s to {nm['T']:g} s"
+        + ("; run shorter than 9 s" if short else ""), verdict="not comparable" if short else None)
+    add("frame_pitch_settled_rad", nm["frame_pitch_settled_rad"], "mean thetaF over the last 20 % of the run")
+    add("frame_pitch_oscillation_rad", nm["frame_pitch_oscillation_rad"], "half peak-to-peak of thetaF after the transient")
+    add("frame_yaw_peak_to_peak_rad", nm["frame_yaw_peak_to_peak_rad"], "max - min of psiF over the run"
+        + (" (short run)" if short else ""), verdict="not comparable" if short else None)
+    add("initial_transient_box_acc_m_s2", nm["initial_transient_box_acc_m_s2"],
+        "max |vertical box acceleration| during the transient")
+    for load, name in ((4.0, "threshold_speed_4t_kmh"), (10.0, "threshold_speed_10t_kmh"),
+                       (20.0, "threshold_speed_20t_kmh")):
+        thr = sw["thresholds"].get(load) if sw else None
+        if thr is None:
+            add(name, None, f"load not in the {grid}", verdict="not comparable")
+        elif thr == "none":
+            add(name, None, f"no RMS drop below half the lower-speed maximum ({grid}); the line "
+                "moves to another stability edge above the switch speed instead of vanishing "
+                "(solver_artifact.md)", verdict="not matched")
+        else:
+            add(name, float(thr), f"first speed with front RMS < 0.5 x max at lower speeds ({grid})")
+    for key, name in (("max_rms_front", "max_rms_front_m_s2"), ("max_rms_rear", "max_rms_rear_m_s2")):
+        add(name, sw.get(key) if sw else None, f"maximum over the {grid}")
+    g = sw.get("grows_with_load_frac") if sw else None
+    add("rms_grows_with_load", None if g is None else f"{g:.0%} of speeds",
+        "share of the sweep speeds at which the front RMS does not decrease with load",
+        verdict="not comparable" if g is None else ("matched" if g >= 0.75 else "not matched"))
+    r1 = nm["rms"]["ab1L"] / nm["rms"]["ab1R"]
+    r2 = nm["rms"]["ab2R"] / nm["rms"]["ab2L"]
+    col["front_left_gt_front_right"] = (f"RMS ab1L/ab1R = {r1:.4f} (nominal)",
+                                        "matched" if r1 > 1.01 else "not matched",
+                                        f"a difference below 1 % is symmetry, not a match ({settings})")
+    col["rear_right_gt_rear_left"] = (f"RMS ab2R/ab2L = {r2:.4f} (nominal)",
+                                      "matched" if r2 > 1.01 else "not matched",
+                                      f"a difference below 1 % is symmetry, not a match ({settings})")
+    assert list(col) == TARGET_NAMES
+    return col
+
+
+def merge_columns(table, paper_col):
+    """The converged table with the paper's-solver column added (JSON contract)."""
+    out = []
+    for r in table:
+        ours_p, verdict_p, note_p = paper_col[r["name"]]
+        out.append({"name": r["name"], "paper": r["paper"], "ours": r["ours"],
+                    "relative_difference": r["rel_diff"], "rel_diff": r["rel_diff"],
+                    "verdict": r["verdict"], "note": r["note"],
+                    "ours_paper_solver": ours_p,
+                    "relative_difference_paper_solver": rel_diff(ours_p, r["paper"]),
+                    "verdict_paper_solver": verdict_p, "note_paper_solver": note_p})
+    return out
+
+
 def _fmt(v):
     if v is None:
         return "-"
@@ -348,11 +444,10 @@ def threshold_scaling(params, rows=None):
             f"With our front wheel loads Q = {', '.join(f'{q / 1e3:.1f}' for q in Q)} kN at 4, 10 and "
             f"20 t, the paper's threshold speeds follow V_thr ~ Q^{k:.2f}. The linear creep coefficient "
             "f = G a b C scales as N^(2/3) (Hertz: a, b ~ N^(1/3)), so the paper's oscillation exists "
-            "while the creep damping f / V of the roller contacts stays above a fixed value: it is a "
-            "low-speed (high creep damping) phenomenon of its contact model, the opposite of hunting. "
-            "Our FASTSIM contacts give the same f / V, yet no mode loses stability; the missing "
-            "ingredient is in how the paper couples the creep forces to the cradle (not recoverable "
-            "from the surviving text)."] + _ridge_lines(rows, params)
+            "while the creep eigenvalue f / (m V) of the front wheelset stays above a fixed value: "
+            "below the threshold that eigenvalue is the stiffest of the paper's model and holds "
+            "ode45's step on its stability edge (the line at the step rate); above it another "
+            "limit takes over (`validation/solver_artifact.py` measures both regimes)."] + _ridge_lines(rows, params)
 
 
 def _ridge_lines(rows, params):
@@ -369,78 +464,140 @@ def _ridge_lines(rows, params):
               "with speed), so every mode stays damped and nothing switches off."]
 
 
+def _count(table, key):
+    return {v: sum(r[key] == v for r in table) for v in ("matched", "not matched", "not comparable")}
+
+
 def write_report(out, table, meta):
+    cc, cp = _count(table, "verdict"), _count(table, "verdict_paper_solver")
     md = ["# The paper's results beside ours", "",
-          f"Parameters: `{meta['params']}`. Nominal run: 50 km/h, 10 t, {meta['duration']:g} s "
-          f"(`nominal/summary.json`). Sweep: {meta['sweep_desc']}. Modal analysis: linearized "
-          "model at 50 km/h, 10 t, matching rule of `validation/calibrate.py`."
+          f"Parameters: `{meta['params']}`, run twice: with the **converged solver** (Exudyn DOPRI5, "
+          "step inside its stability region, from the static equilibrium) and with the **paper's "
+          f"solver** (MATLAB ode45 re-implemented, {meta['paper_settings']}). Nominal runs: 50 km/h, "
+          f"10 t, {meta['duration']:g} s (`nominal/`, `paper_solver/nominal/`). Sweeps: "
+          f"{meta['sweep_desc']}. Modal analysis: linearized model at 50 km/h, 10 t, matching rule "
+          "of `validation/calibrate.py`."
           + (" **Quick mode: short runs, not a result.**" if meta["quick"] else ""), "",
           f"Verdicts: frequencies within {TOL['freq']:.0%}, amplitudes and ratios within a factor 2, "
           f"threshold speeds within {TOL['speed']:g} km/h; rel. diff = (ours - paper) / |paper|.", "",
-          "| target | paper | ours | rel. diff | verdict | note |", "|---|---|---|---|---|---|"]
+          f"**Converged solver: {cc['matched']} matched**, {cc['not matched']} not matched, "
+          f"{cc['not comparable']} not comparable. **Paper's solver: {cp['matched']} matched**, "
+          f"{cp['not matched']} not matched, {cp['not comparable']} not comparable (of {len(table)}).", "",
+          "| target | paper | converged | rel. diff | verdict | paper's solver | rel. diff | verdict |",
+          "|---|---|---|---|---|---|---|---|"]
+    rd = lambda x: "-" if x is None else f"{x:+.3g}"  # noqa: E731
     for r in table:
-        rd = "-" if r["rel_diff"] is None else f"{r['rel_diff']:+.3g}"
-        md.append(f"| {r['name']} | {_fmt(r['paper'])} | {_fmt(r['ours'])} | {rd} | {r['verdict']} | {r['note']} |")
-    counts = {v: sum(r["verdict"] == v for r in table) for v in ("matched", "not matched", "not comparable")}
-    md += ["", f"Summary: {counts['matched']} matched, {counts['not matched']} not matched, "
-           f"{counts['not comparable']} not comparable, of {len(table)}.", "",
-           "## Why the amplitudes, the 168.81/337.52 Hz pair and the thresholds are not reproduced", "",
-           "With every estimate inside its range (reconstructed or calibrated), the linearized model is "
-           f"stable at 50 km/h, 10 t (minimum modal damping ratio {meta['min_damping']:.3f}) and the "
-           "nonlinear run confirms it: the response to the initial perturbation decays to "
-           "1e-4..1e-3 m/s^2 and nothing sustains an oscillation. The paper's 168.81 Hz component with an "
-           "exact second harmonic (337.52 Hz) and its amplitude of ~5 m/s^2 are the signature of a "
-           "self-excited nonlinear limit cycle or a periodic forcing (roller/wheel out-of-roundness, "
-           "drive torque ripple, a contact-law or friction-model feature) in the paper's model, which "
-           "is not described in the surviving text. No parameter inside the published/estimated ranges "
-           "creates it here: the calibration can only move natural frequencies. A threshold speed "
-           "needs a mechanism that is present below it and stops above it (e.g. a speed-dependent "
-           "instability or a resonance crossing); our model has neither, so the sweep shows decaying "
-           "transients at every speed.", "",
+        md.append(f"| {r['name']} | {_fmt(r['paper'])} | {_fmt(r['ours'])} | {rd(r['relative_difference'])} | "
+                  f"{r['verdict']} | {_fmt(r['ours_paper_solver'])} | "
+                  f"{rd(r['relative_difference_paper_solver'])} | {r['verdict_paper_solver']} |")
+    md += ["", "Notes, converged solver:", ""]
+    md += [f"- **{r['name']}**: {r['note']}" for r in table]
+    md += ["", "Notes, paper's solver:", ""]
+    md += [f"- **{r['name']}**: {r['note_paper_solver']}" for r in table]
+    md += ["", "## Conclusion: what in the paper is physics and what is numerics", "",
+           *CONCLUSION, "",
            *threshold_scaling(meta["params"], meta.get("sweep_rows")), "",
            "## Our figures beside the paper's descriptions", "",
-           "| paper's description | our figure |", "|---|---|"]
-    seen = set()
+           "| paper's description | converged solver | paper's solver |", "|---|---|---|"]
     for name, _, _, _, desc in TARGETS:
         fig = FIGURES.get(name)
-        if fig and (out / fig).exists():
-            md.append(f"| {desc} | ![{fig}]({fig}) |" if fig not in seen else f"| {desc} | (same: `{fig}`) |")
-            seen.add(fig)
-        else:
-            md.append(f"| {desc} | {'(not produced: ' + fig + ')' if fig else '-'} |")
-    md += ["", "## Cost", "", f"Nominal run {meta['nominal_wall']:.0f} s wall, sweep {meta['sweep_wall']:.0f} s "
-           f"wall ({meta['sweep_cases']} cases), total {meta['total_wall']:.0f} s."]
+        cells = []
+        for prefix in ("", "paper_solver/"):
+            f = f"{prefix}{fig}" if fig else None
+            cells.append(f"![{f}]({f})" if f and (out / f).exists() else "-")
+        md.append(f"| {desc} | {cells[0]} | {cells[1]} |")
+    md += ["", "## Cost", "", f"Nominal runs {meta['nominal_wall']:.0f} s wall, sweeps "
+           f"{meta['sweep_wall']:.0f} s wall ({meta['sweep_cases']} cases), total "
+           f"{meta['total_wall']:.0f} s."]
     (out / "paper_comparison.md").write_text("\n".join(md) + "\n")
     (out / "paper_comparison.json").write_text(json.dumps(table, indent=2, default=float))
+
+
+CONCLUSION = [
+    "* **Numerics.** The paper's sustained 168.81 Hz line is the oscillation MATLAB's ode45 carries "
+    "when its step is limited by stability, not accuracy: the step settles on the edge of the "
+    "Dormand-Prince stability region of the model's stiffest eigenvalue and the line sits at the "
+    "step rate 1/h. With the converged solver, the same model and parameters show no such line: "
+    "the response decays (linearly stable at every speed and load). Evidence "
+    "(`python -m validation.solver_artifact`): the line's size falls about tenfold per decade of "
+    "tolerance and reaches the converged level; its frequency equals 1/h within the PSD resolution at "
+    "every speed and moves with the step (1/h proportional to the creep eigenvalue "
+    "f / (m V) while that one is the stiffest), not with a natural frequency; the paper's threshold speeds "
+    "follow Q^0.70, the creep-coefficient scaling N^(2/3) of that eigenvalue.",
+    "* **Where the paper's model must have differed from ours.** For ode45 to reach the paper's "
+    "5.9 ms step (1/168.81 Hz), nothing in its model can be stiffer than the front wheelset's "
+    "lateral creep mode: its axle boxes, bearings and contact supports were much softer than a "
+    "real bogie's (the paper's own box/wheelset amplitude ratio, 4.4 um against 0.6 um at 170 Hz, "
+    "says the same). The paper-reproducing set softens exactly these and says by how much.",
+    "* **What is not reproduced.** The amplitude (5 m/s^2): at the documented defaults "
+    "(RelTol 1e-3, AbsTol 1e-6) the edge oscillation is 1e-4 m/s^2; its size scales with AbsTol, so "
+    "the paper's amplitude points to looser tolerances or a different state scaling, which the "
+    "surviving text does not give. The drop above the threshold: in our model the step moves to "
+    "the next stiffest mode (the axle boxes' lateral modes on their softened bearings) and the "
+    "line moves with it instead of vanishing.",
+    "* **What a user should expect on the real rig.** No sustained 168.81 Hz line, no threshold "
+    "speed: with nothing driving it, the bogie on the rollers is stable and the axle-box "
+    "accelerations decay; what the rig shows comes from excitations (roller and wheel "
+    "out-of-roundness, flats, roughness, drive torque ripple: `python -m scenarios.defects`).",
+]
 
 
 def build_parser():
     from scenarios import cli
     ap = cli.Parser("validation.paper_comparison", __doc__)
     ap.add_out()
-    ap.add_params(default=None, help="parameter file (TOML); default: the calibrated set "
-                                     "model/y21_boglab_calibrated.toml")
-    ap.add_duration(10.0, help="simulated time of the nominal run (50 km/h, 10 t)")
+    ap.add_params(default=None, help="parameter file (TOML) of both columns; default: the "
+                                     "paper-reproducing set model/y21_boglab_paper.toml")
+    ap.add_duration(10.0, help="simulated time of the nominal runs (50 km/h, 10 t)")
     ap.add_argument("--sweep-duration", type=cli.DURATION, default=2.0,
-                    help="simulated time of each case of the reduced sweep")
+                    help="simulated time of each case of the reduced sweeps")
     ap.add_argument("--workers", type=cli.WORKERS, default=2,
-                    help="parallel processes of the reduced sweep")
+                    help="parallel processes of the reduced sweeps")
+    ap.add_argument("--rtol", type=cli.TOLERANCE, default=1e-3,
+                    help="relative tolerance of the paper's solver (MATLAB's default)")
+    ap.add_argument("--atol", type=cli.TOLERANCE, default=1e-6,
+                    help="absolute tolerance of the paper's solver (MATLAB's default)")
+    ap.add_argument("--start", choices=("equilibrium", "reference"), default="reference",
+                    help="initial state of the paper's-solver runs: the unloaded reference "
+                         "configuration (as the paper's 1.5e4 m/s^2 transient suggests) or the "
+                         "static equilibrium plus the default perturbation")
     ap.add_argument("--quick", action="store_true",
-                    help=f"test run: {QUICK['duration']:g} s nominal run, sweep of "
+                    help=f"test run: {QUICK['duration']:g} s nominal runs, sweeps of "
                          f"{QUICK['loads'][0]:g} t x {', '.join(f'{v:g}' for v in QUICK['speeds'])} "
                          f"km/h of {QUICK['sweep_duration']:g} s (overrides --duration, --sweep-duration)")
     return ap
 
 
+def _column(a, base, duration, sdur, loads, speeds, solver):
+    """Nominal run and reduced sweep of one column into base/{nominal,sweep}."""
+    from scenarios import nominal, sweep
+    kw = ({"solver": "paper", "rtol": a.rtol, "atol": a.atol, "start": a.start}
+          if solver == "paper" else {})
+    label = "paper's solver" if solver == "paper" else "converged solver"
+    print(f"[paper_comparison] {label}: nominal run {duration:g} s", file=sys.stderr, flush=True)
+    t = time.perf_counter()
+    summary = nominal.run(50.0, 10.0, duration, a.params, base / "nominal", quiet=True, **kw)
+    nominal_wall = time.perf_counter() - t
+    nm = nominal_measures(base / "nominal", summary)
+    print(f"[paper_comparison] {label}: sweep {len(loads)} x {len(speeds)} cases of {sdur:g} s",
+          file=sys.stderr, flush=True)
+    t = time.perf_counter()
+    rows = sweep.run_sweep(list(speeds), list(loads), sdur, base / "sweep", workers=a.workers,
+                           params=a.params, progress=False, **kw)
+    thr = sweep.thresholds(rows)
+    sw = sweep_measures(rows, thr)
+    return nm, sw, rows, nominal_wall, time.perf_counter() - t
+
+
 def main(argv=None):
-    a = build_parser().parse_args(argv)
+    ap = build_parser()
+    a = ap.parse_args(argv)
     if a.params is None:
-        a.params = str(CALIBRATED)
+        a.params = str(PAPER_SET)
     from model.parameters import load_parameters
-    from scenarios import nominal
+    from scenarios import cli
     from validation import calibrate as cal
-    out = Path(a.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = cli.make_output_dir(a.out)
     T0 = time.perf_counter()
     duration, sdur = (QUICK["duration"], QUICK["sweep_duration"]) if a.quick else (a.duration, a.sweep_duration)
     loads, speeds = (QUICK["loads"], QUICK["speeds"]) if a.quick else (SWEEP_LOADS, SWEEP_SPEEDS)
@@ -449,33 +606,30 @@ def main(argv=None):
     ev = cal.evaluate(p)
     osc = [r for r in ev["modes"] if 0 < r["damping_ratio"] < 1]
     ev["closest_any_284"] = min(osc, key=lambda r: abs(r["freq_hz"] - 284.0))
-    # nominal run
-    print(f"[paper_comparison] nominal run {duration:g} s", file=sys.stderr, flush=True)
-    t = time.perf_counter()
-    summary = nominal.run(50.0, 10.0, duration, a.params, out / "nominal", quiet=True)
-    nominal_wall = time.perf_counter() - t
-    nm = nominal_measures(out / "nominal", summary)
-    # sweep
-    print(f"[paper_comparison] sweep {len(loads)} x {len(speeds)} cases of {sdur:g} s",
-          file=sys.stderr, flush=True)
-    t = time.perf_counter()
-    from scenarios import sweep
-    rows = sweep.run_sweep(list(speeds), list(loads), sdur, out / "sweep", workers=a.workers,
-                           params=a.params, progress=False)
-    thr = sweep.thresholds(rows)
-    sw = sweep_measures(rows, thr)
-    sweep_wall = time.perf_counter() - t
+    from model.solver import DivergenceError
+    try:
+        nm, sw, rows, nw1, sw1 = _column(a, out, duration, sdur, loads, speeds, "converged")
+        nmp, swp, rowsp, nw2, sw2 = _column(a, out / "paper_solver", duration, sdur, loads, speeds,
+                                            "paper")
+    except DivergenceError as err:
+        ap.diverged(err)
     sweep_desc = (f"loads {', '.join(f'{x:g}' for x in loads)} t x speeds "
                   f"{', '.join(f'{x:g}' for x in speeds)} km/h, {sdur:g} s per case "
-                  f"({sw['n_ok']}/{sw['n_cases']} ok, {sw['n_diverged']} diverged; `sweep/sweep.csv`, "
-                  "`sweep/thresholds.csv`)")
+                  f"(converged: {sw['n_ok']}/{sw['n_cases']} ok; paper's solver: "
+                  f"{swp['n_ok']}/{swp['n_cases']} ok; `sweep/`, `paper_solver/sweep/`)")
+    settings = f"ode45 RelTol {a.rtol:g}, AbsTol {a.atol:g}, start {a.start}"
     table = build_table(nm, ev, sw, a.quick, duration, sdur, (speeds, loads))
+    col = build_paper_solver_column(nmp, swp, duration, sdur, (speeds, loads), settings)
+    table = merge_columns(table, col)
     meta = {"params": a.params, "duration": duration, "sweep_desc": sweep_desc, "quick": a.quick,
-            "min_damping": ev["min_damping"], "nominal_wall": nominal_wall, "sweep_wall": sweep_wall,
-            "sweep_cases": len(rows), "total_wall": time.perf_counter() - T0, "sweep_rows": rows}
+            "min_damping": ev["min_damping"], "nominal_wall": nw1 + nw2, "sweep_wall": sw1 + sw2,
+            "sweep_cases": len(rows) + len(rowsp), "total_wall": time.perf_counter() - T0,
+            "sweep_rows": rows, "paper_settings": settings}
     write_report(out, table, meta)
-    print(f"[paper_comparison] wrote {out / 'paper_comparison.md'} and paper_comparison.json "
-          f"({time.perf_counter() - T0:.0f} s)", file=sys.stderr, flush=True)
+    cc, cp = _count(table, "verdict"), _count(table, "verdict_paper_solver")
+    print(f"[paper_comparison] matched: converged solver {cc['matched']}, paper's solver "
+          f"{cp['matched']} of {len(table)}; wrote {out / 'paper_comparison.md'} and "
+          f"paper_comparison.json ({time.perf_counter() - T0:.0f} s)", file=sys.stderr, flush=True)
     return 0
 
 

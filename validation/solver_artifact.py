@@ -90,6 +90,33 @@ class Case:
             self.m.static_equilibrium()
             self.names = STATE_NAMES
 
+    def _converged_reference(self, duration, q0=None):
+        """The reference ODE integrated the way the default solver integrates the Exudyn model:
+        Dormand-Prince with tight tolerances and the step capped at 2.6 / |lambda|max, inside the
+        stability region (without the cap any explicit pair, scipy's RK45 included, ends on the
+        stability edge and carries the edge oscillation at its own tolerance)."""
+        from model.ode45 import ode45
+        from validation.reference_ode import N, NAMES, _ode
+        M, D, K = self.linearized()
+        Mi = np.linalg.inv(M)
+        n = M.shape[0]
+        A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ D]])
+        cap = 2.6 / float(np.max(np.abs(np.linalg.eigvals(A))))
+        if q0 is None:
+            q0 = self.m.q_static.copy()
+            q0[NAMES.index("y1")] += 1e-4
+            q0[NAMES.index("psi1")] += 1e-4
+        m = self.m
+        t0 = time.perf_counter()
+        r = ode45(lambda t, y: _ode(y, m.pr, m.ct, *m.rec), (0.0, duration),
+                  np.concatenate([q0, np.zeros(N)]), rtol=1e-6, atol=1e-10, max_step=cap)
+        if not r.success:
+            raise RuntimeError(f"reference integration failed: {r.message}")
+        raw = {"t": r.t, "q": r.y[:, :N], "qt": r.y[:, N:], "qtt": r.yp[:, N:]}
+        return {"raw": raw, "steps": {"t": r.t_steps, "h": r.h_steps, "err": r.err_steps},
+                "stats": {"rhs_evaluations": r.n_fevals, "wall_time_s": time.perf_counter() - t0,
+                          "max_step_s": cap}}
+
     def linearized(self):
         if self.kind == "reference":
             return self.m.linearize()
@@ -102,7 +129,7 @@ class Case:
             q0 = np.zeros(n) if start == "reference" else None
             if solver == "paper":
                 return self.m.simulate(duration, q0=q0, method="paper", rtol=rtol, atol=atol)
-            return self.m.simulate(duration, q0=q0)
+            return self._converged_reference(duration, q0)
         if solver == "paper":
             return self.m.simulate(duration, solver="paper", rtol=rtol, atol=atol, start=start)
         return self.m.simulate(duration, start=start)
@@ -412,6 +439,10 @@ def _conclusions(study, speed_rows, sl):
                      for r in rows]
         c[name]["line_over_step_rate"] = ratio_step
         c[name]["line_over_edge_natural_frequency"] = ratio_nat
+        real = [r for r in rows if r["edge_frequency_hz"] < 1.0]
+        c[name]["speeds_with_a_real_edge_eigenvalue"] = [r["speed_kmh"] for r in real]
+        c[name]["line_at_step_rate_where_edge_is_real"] = bool(real) and all(
+            abs(r["line_hz"] / r["step_rate_hz"] - 1) < 0.02 for r in real)
     for name, (rows, thr, law) in sl.items():
         c[name]["thresholds_kmh"] = {str(t["load_t"]): t["threshold_front_kmh"] for t in thr}
         c[name]["threshold_exponent"] = law.get("exponent")
