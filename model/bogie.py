@@ -200,6 +200,9 @@ class BogieModel:
         keywords rtol, atol, start, refine, ...)."""
         if solver == "converged":
             from model.solver import simulate
+            if kw.pop("rtol", None) is not None:
+                raise ValueError("rtol applies to the paper solver only (solver='paper'); the "
+                                 "converged solver takes atol")
         elif solver == "paper":
             from model.paper_solver import simulate_paper as simulate
         else:

@@ -87,6 +87,8 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
     model.set_state(q0, qt0)
     fun = accelerations_function(model)
     model.contact_loads.evaluations = 0
+    sd = model.mbs.systemData
+    t_before = sd.GetTime()      # restored afterwards: the static routines evaluate at that time
     wall0 = time.perf_counter()
 
     def report(t, tf, wall):
@@ -99,6 +101,8 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
     except _LeftRange as err:
         raise DivergenceError(err.t, err.q,
                               f"a coordinate exceeds {LIMITS['translation']} (m or rad)") from None
+    finally:
+        sd.SetTime(t_before)
     wall = time.perf_counter() - wall0
     if not r.success:
         y = r.y_last if r.y_last is not None else np.full(2 * NDOF, np.nan)

@@ -126,7 +126,8 @@ def test_divergence_is_an_error_with_time_and_state(exudyn_model):
 
 @pytest.mark.parametrize("kw, name", [({"solver": "matlab"}, "solver"), ({"rtol": 0.0}, "rtol"),
                                       ({"atol": float("nan")}, "atol"), ({"rtol": -1.0}, "rtol"),
-                                      ({"start": "rest"}, "start")])
+                                      ({"start": "rest"}, "start"),
+                                      ({"solver": "converged", "rtol": 1e-3}, "rtol")])
 def test_bad_solver_options(exudyn_model, kw, name):
     kw = dict(kw)
     kw.setdefault("solver", "paper")
