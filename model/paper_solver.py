@@ -59,7 +59,8 @@ def accelerations_function(model):
 
 
 def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, perturbation=None,
-                   progress=None, initial_state=None, start="equilibrium", refine=4):
+                   progress=None, initial_state=None, start="equilibrium", refine=4,
+                   accelerations="interpolant"):
     """Integrate the model with MATLAB ode45's algorithm (`model.ode45`) and return a result dict.
 
     rtol, atol: RelTol, AbsTol (MATLAB's defaults 1e-3, 1e-6); MaxStep 0.1 x duration; refine:
@@ -71,8 +72,16 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
     Returns the dict of `model.solver.simulate` (t, q, qt, qtt on the uniform grid at f_out,
     resampled by cubic splines through the ode45 output points; stats; q0; qt0) plus
     raw = {t, q, qt, qtt} at the ode45 output points (step ends and refine points, the paper's
-    sampling; qtt at refine points is the derivative of the continuous extension) and
+    sampling) and
     steps = {t, h, err} (end time, size and normalised error of every accepted step).
+    accelerations: how qtt is obtained at the refine points (at step ends it is always the FSAL
+    stage, i.e. the model's acceleration at the step's state): "interpolant" (default, free):
+    the time derivative of ode45's continuous extension of q_t; "rhs": one more evaluation of
+    M^-1 Q at the interpolated state (what a MATLAB user gets by calling the ODE function on the
+    output; costs refine - 1 evaluations per step). Both agree for a converged solution (reference
+    ODE, RelTol 1e-6 / AbsTol 1e-9: axle-box RMS within 0.1 %); at the stability edge they differ
+    pointwise by the interpolated state's error amplified by the stiff modes (RelTol 1e-3 /
+    AbsTol 1e-6: box RMS 2-15 % apart).
     Raises DivergenceError (time and state) for a non-finite solution or |q| beyond
     model.solver.LIMITS.
     """
@@ -83,6 +92,8 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
             raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
     if not f_out >= 100:
         raise ValueError(f"f_out must be >= 100 Hz, got {f_out!r}")
+    if accelerations not in ("interpolant", "rhs"):
+        raise ValueError(f"accelerations must be 'interpolant' or 'rhs', got {accelerations!r}")
     q0, qt0 = start_state(model, start, perturbation, initial_state)
     model.set_state(q0, qt0)
     fun = accelerations_function(model)
@@ -109,6 +120,14 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
         raise DivergenceError(r.t_last, y[:NDOF], r.message)
     n = NDOF
     raw = {"t": r.t, "q": r.y[:, :n], "qt": r.y[:, n:], "qtt": r.yp[:, n:]}
+    n_extra = 0
+    if accelerations == "rhs" and refine > 1:
+        inner = np.arange(len(r.t)) % refine != 0       # refine points (step ends: FSAL already)
+        for k in np.flatnonzero(inner):
+            raw["qtt"][k] = fun(r.t[k], r.y[k])[n:]
+        n_extra = int(inner.sum())
+        wall = time.perf_counter() - wall0
+        sd.SetTime(t_before)
     tgrid = np.arange(int(round(duration * f_out)) + 1) / f_out
     out = {k: CubicSpline(r.t, raw[k], axis=0)(tgrid) for k in ("q", "qt", "qtt")}
     for k, v in out.items():
@@ -118,10 +137,11 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
     stats = {"solver": SOLVER_LABEL, "rtol": float(rtol), "atol": float(atol), "refine": int(refine),
              "start": start if initial_state is None else "initial_state",
              "steps": int(r.n_steps), "rejected_steps": int(r.n_rejected),
-             "rhs_evaluations": int(r.n_fevals), "max_step_s": 0.1 * float(duration),
+             "rhs_evaluations": int(r.n_fevals) + n_extra, "accelerations": accelerations,
+             "max_step_s": 0.1 * float(duration),
              "median_step_s": float(np.median(h)), "min_step_s": float(np.min(h)),
              "max_step_taken_s": float(np.max(h)),
              "wall_time_s": wall, "real_time_factor": duration / wall,
-             "us_per_rhs": 1e6 * wall / max(1, r.n_fevals)}
+             "us_per_rhs": 1e6 * wall / max(1, r.n_fevals + n_extra)}
     return {"t": tgrid, **out, "stats": stats, "q0": q0, "qt0": qt0, "raw": raw,
             "steps": {"t": r.t_steps, "h": h, "err": r.err_steps}}

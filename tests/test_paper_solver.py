@@ -138,3 +138,20 @@ def test_bad_solver_options(exudyn_model, kw, name):
 def test_reference_ode_rejects_unknown_method(reference):
     with pytest.raises(ValueError, match="method"):
         reference.simulate(0.01, method="ode45")
+
+
+def test_refine_point_accelerations_interpolant_vs_rhs(exudyn_model):
+    """At the refine points q_tt comes from the derivative of the continuous extension (default)
+    or from one more evaluation of M^-1 Q at the interpolated state: identical at the step ends
+    (the FSAL stage is that evaluation), and equal to 1e-4 of the signal inside the steps when the
+    solution is converged (RelTol 1e-6, AbsTol 1e-9)."""
+    kw = dict(solver="paper", rtol=1e-6, atol=1e-9)
+    a = exudyn_model.simulate(0.02, **kw)
+    b = exudyn_model.simulate(0.02, accelerations="rhs", **kw)
+    assert np.array_equal(a["raw"]["t"], b["raw"]["t"])
+    assert b["stats"]["rhs_evaluations"] == a["stats"]["rhs_evaluations"] + 3 * a["stats"]["steps"]
+    for box in BOXES:
+        i = STATE_NAMES.index(box)
+        x, y = a["raw"]["qtt"][:, i], b["raw"]["qtt"][:, i]
+        assert np.array_equal(x[::4], y[::4])
+        assert np.sqrt(np.mean((x - y) ** 2)) < 1e-4 * np.sqrt(np.mean(x ** 2))
