@@ -85,10 +85,12 @@ class Ode45Result:
     """Result of :func:`ode45`.
 
     t: output times (n_out); y, yp: state and its derivative at the outputs (n_out x n);
-    t_steps, h_steps, err_steps: end time, size and normalised error (err/rtol <= 1 accepted;
-    stored as err, i.e. compare with rtol) of every accepted step;
-    n_steps, n_rejected, n_fevals: counts as MATLAB reports them; success, message: False and the
-    reason (time, state) when the run stopped early (non-finite values, step below hmin).
+    t_steps, h_steps, err_steps: end time, size and error measure of every accepted step (MATLAB's
+    err = h max_i |(E k)_i| / max(|y_i|, |ynew_i|, atol/rtol); accepted steps have err <= rtol);
+    n_steps, n_rejected, n_fevals: counts as MATLAB reports them (successful steps, failed
+    attempts, function evaluations); success, message: False and the reason (with the time) when
+    the run stopped early (non-finite values, step below hmin); t_last, y_last: the last accepted
+    time and state (the end of the span on success).
     """
     t: np.ndarray
     y: np.ndarray
