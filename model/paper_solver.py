@@ -102,9 +102,12 @@ def simulate_paper(model, duration=10.0, rtol=1e-3, atol=1e-6, f_out=5000.0, per
     t_before = sd.GetTime()      # restored afterwards: the static routines evaluate at that time
     wall0 = time.perf_counter()
 
-    def report(t, tf, wall):
-        if progress is not None:
+    next_report = [0.0]
+
+    def report(t, tf, wall):          # every 10 % of the run, as model.solver.simulate
+        if t >= next_report[0]:
             progress(t, tf, wall)
+            next_report[0] += 0.1 * tf
 
     try:
         r = ode45(fun, (0.0, float(duration)), np.concatenate([q0, qt0]), rtol=rtol, atol=atol,
