@@ -588,7 +588,9 @@ def run_sweep(speeds, loads, duration=10.0, out="results/sweep", workers=None, p
     """Run the grid speeds x loads (lists or strings like '10:130:5'), skipping cached cases.
     Returns the CSV rows (dicts, sorted by load then speed). max_cases: stop after that many
     newly finished cases (cases already running are still recorded). force_diverge: LIMIT for
-    all cases or {(speed, load): LIMIT} (test hook)."""
+    all cases or {(speed, load): LIMIT} (test hook). solver "converged" (default) or "paper"
+    (MATLAB ode45's algorithm), rtol (paper only) and atol (None: the solver's default), start
+    "equilibrium" or "reference"; all four are part of every case's spec and key."""
     speeds, loads, duration, workers = _check_grid(speeds, loads, duration, workers, rig)
     _check_solver(solver, rtol, atol, start)
     if params is not None and not Path(params).is_file():
