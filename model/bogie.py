@@ -148,7 +148,9 @@ class BogieModel:
                                p.roller_radius, p.flange_stiffness, p.flange_clearance,
                                p.normal_damping, p.v_eps, nx=p.fastsim_nx, ny=p.fastsim_ny,
                                linear_stiffness=klin, rail_speed=self.rail_speed,
-                               excitation=excitation)
+                               excitation=excitation,
+                               support_stiffness=getattr(p, "support_stiffness", 0.0),
+                               creep_reduction=getattr(p, "creep_reduction", 1.0))
 
     def set_spin_rate(self, i, spin_rate):
         """Change the prescribed spin rate of wheelset i (rebuilds its contact object)."""
@@ -193,6 +195,18 @@ class BogieModel:
         from model import statics
         return statics.static_equilibrium(self, tol=tol)
 
-    def simulate(self, duration=10.0, **kw):
-        from model import solver
-        return solver.simulate(self, duration, **kw)
+    def simulate(self, duration=10.0, solver="converged", **kw):
+        """Dynamic run. solver="converged" (default): Exudyn's DOPRI5 with its step held inside
+        the stability region (`model.solver.simulate`, keywords atol, max_step, start, ...);
+        "paper": MATLAB ode45's algorithm as the paper used it (`model.paper_solver.simulate_paper`,
+        keywords rtol, atol, start, refine, ...)."""
+        if solver == "converged":
+            from model.solver import simulate
+            if kw.pop("rtol", None) is not None:
+                raise ValueError("rtol applies to the paper solver only (solver='paper'); the "
+                                 "converged solver takes atol")
+        elif solver == "paper":
+            from model.paper_solver import simulate_paper as simulate
+        else:
+            raise ValueError(f"solver must be 'converged' or 'paper', got {solver!r}")
+        return simulate(self, duration, **kw)

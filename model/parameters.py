@@ -32,8 +32,11 @@ RANGES = {
     "young": POS, "poisson": (0.0, 0.5), "shear_modulus": POS, "mu": (1e-6, 2.0),
     "normal_damping": NONNEG, "v_eps": POS, "flange_stiffness": NONNEG,
     "flange_clearance": NONNEG, "fastsim_nx": (2, 400), "fastsim_ny": (2, 400),
-    "gravity": NONNEG,
+    "gravity": NONNEG, "support_stiffness": NONNEG,
+    "creep_reduction": (1e-3, 1.0),
 }
+# parameters a file may omit, with the value that leaves the model as before
+OPTIONAL = {"support_stiffness": 0.0, "creep_reduction": 1.0}
 INTEGER = {"fastsim_nx", "fastsim_ny"}
 
 
@@ -145,6 +148,12 @@ def load_parameters(path: str | Path | None = None) -> Parameters:
             values[name] = entry["value"]
             prov[name] = {"unit": entry.get("unit", ""), "source": src, "note": entry["note"],
                           "section": section}
+    for name, default in OPTIONAL.items():
+        if name not in values:
+            values[name] = default
+            prov[name] = {"unit": "", "source": "estimate", "section": "",
+                          "note": "not in the file: the default (rigid supports, Kalker's "
+                                  "creep coefficients unreduced)"}
     try:
         validate(values)
     except ValueError as err:

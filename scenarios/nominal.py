@@ -4,6 +4,12 @@
         [--rig two-roller] [--out results/nominal] [--solver converged|paper] [--rtol R]
         [--atol A] [--start equilibrium|reference]
 
+--solver converged (default): Exudyn's DOPRI5 with the step held inside the stability region;
+--solver paper: MATLAB ode45's algorithm, as the paper integrated its model (model/paper_solver.py;
+not a converged solution). Tolerances: paper rtol 1e-3 / atol 1e-6 by default, converged atol 1e-8
+(no rtol). --start reference: from the unloaded reference configuration (q = 0) instead of the
+static equilibrium plus the default perturbation.
+
 Starts from the static equilibrium plus the default perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad)
 and writes into --out: summary.json, timeseries.npz, the figures fig10..fig15 (PNG), the Exudyn
 solution file solution.txt and static snapshots of the model at equilibrium. A diverging run is
@@ -12,6 +18,7 @@ reported with its time and state (exit code 3) and nothing is written.
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -23,17 +30,7 @@ DEFAULT_ATOL = {"converged": 1e-8, "paper": 1e-6}
 
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
-        atol=1e-8, f_out=5000.0, quiet=False, solver="converged", rtol=1e-3, start="equilibrium"):
-    """Simulate one case and write its results into out; returns the summary dict.
-
-    solver / rtol / start: the step-size control and the initial state (see SOLVERS, STARTS).
-    This version integrates with the converged solver from the equilibrium start only."""
-    if solver not in SOLVERS or start not in STARTS:
-        raise ValueError(f"solver must be one of {', '.join(SOLVERS)} and start one of "
-                         f"{', '.join(STARTS)}, got {solver!r}, {start!r}")
-    if (solver, start) != ("converged", "equilibrium") or rtol != 1e-3:
-        raise NotImplementedError("only solver='converged', rtol=1e-3, start='equilibrium' are "
-                                  "implemented in this version of scenarios.nominal.run")
+        atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium"):
     from model.bogie import BogieModel, STATE_NAMES, NDOF
     from model.parameters import load_parameters
     from model import postprocess as pp
@@ -49,13 +46,28 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         if not quiet:
             print(f"  t = {t:6.2f} / {d:g} s   wall {wall:6.1f} s", file=sys.stderr, flush=True)
 
-    res = model.simulate(duration, atol=atol, f_out=f_out, progress=progress)
+    if solver == "paper":
+        rtol = 1e-3 if rtol is None else rtol
+        atol = 1e-6 if atol is None else atol
+        kw = {"rtol": rtol}
+    else:
+        if rtol is not None:
+            raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
+        atol = 1e-8 if atol is None else atol
+        kw = {}
+    res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
+                         start=start, **kw)
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     acc = pp.box_accelerations(res)
+    extra = {}
+    if "raw" in res:   # the paper solver: its own output points and accepted steps
+        extra = {**{f"raw_{k}": v for k, v in res["raw"].items()},
+                 **{f"step_{k}": v for k, v in res["steps"].items()}}
     np.savez_compressed(outdir / "timeseries.npz", t=res["t"], q=res["q"], qt=res["qt"],
-                        names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()})
+                        names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()},
+                        **extra)
     static_n = {}
     for w, rec in (("w1", front), ("w2", rear)):
         names = ([f"{w}L_front", f"{w}L_rear", f"{w}R_front", f"{w}R_rear"] if rec.shape[0] == 4
@@ -78,13 +90,18 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "front_spin_rate_rad_s": model.spin_rate[0],
         "rms_window_s": [t0, duration],
         "rms_acc_m_s2": rms, "psd_peaks_hz": peaks,
-        "atol": atol, "output_rate_hz": f_out,
-        "perturbation": {"y1": 1e-4, "psi1": 1e-4},
+        "solver": st.get("solver", "converged (Exudyn DOPRI5, step within the stability region)"),
+        "rtol": rtol if solver == "paper" else None, "atol": atol, "start": start,
+        "median_step_s": st.get("median_step_s"),
+        "output_rate_hz": f_out,
+        "perturbation": {"y1": 1e-4, "psi1": 1e-4} if start == "equilibrium" else {},
         "static_state": dict(zip(STATE_NAMES, map(float, q_static))),
         "parameters": p.source_file,
     }
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    files = pp.save_figures(res, spectra, outdir, f"({speed:g} km/h, {load:g} t)")
+    label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
+             if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
+    files = pp.save_figures(res, spectra, outdir, label)
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
@@ -98,7 +115,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         print(f"wrote {outdir}/summary.json, timeseries.npz, {', '.join(files)}", file=sys.stderr)
         print(f"{duration:g} s simulated in {st['wall_time_s']:.1f} s wall "
               f"(real-time factor {st['real_time_factor']:.2f}), {st['steps']} steps, "
-              f"{st['rhs_evaluations']} rhs evaluations", file=sys.stderr)
+              f"{st['rhs_evaluations']} rhs evaluations; solver {summary['solver']}, "
+              f"atol {atol:g}" + (f", rtol {rtol:g}" if solver == "paper" else "")
+              + f", start {start}", file=sys.stderr)
         for k in rms:
             print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks {', '.join(f'{f:.1f}' for f in peaks[k])} Hz",
                   file=sys.stderr)
@@ -118,8 +137,9 @@ def build_parser():
                     help="time integration: 'converged' = DOPRI5 with the step capped inside its "
                          "stability region (results independent of the tolerance); 'paper' = "
                          "the paper's MATLAB ode45 step-size control")
-    ap.add_argument("--rtol", type=cli.TOLERANCE, default=1e-3,
-                    help="relative tolerance of the step-size control")
+    ap.add_argument("--rtol", type=cli.TOLERANCE, default=None,
+                    help="relative tolerance of the paper solver's step-size control "
+                         "(--solver paper only; default 1e-3)")
     ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
                     default=None,
                     help="absolute tolerance of the step-size control on every coordinate and "
@@ -136,6 +156,8 @@ def main(argv=None):
     ap = build_parser()
     a = ap.parse_args(argv)
     atol = a.atol if a.atol is not None else DEFAULT_ATOL[a.solver]
+    if a.rtol is not None and a.solver != "paper":
+        ap.error("--rtol: applies to --solver paper only (the converged solver uses --atol)")
     from model.solver import DivergenceError
     try:
         run(a.speed, a.load, a.duration, a.params, a.out, a.rig, atol=atol, quiet=a.quiet,

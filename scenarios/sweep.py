@@ -3,6 +3,8 @@
     python -m scenarios.sweep [--speeds 10:130:5] [--loads 0:20:2] [--duration 10]
                               [--out results/sweep] [--workers N] [--params FILE]
                               [--rig two-roller] [--scheduler ADDRESS]
+                              [--solver converged|paper] [--rtol R] [--atol A]
+                              [--start equilibrium|reference]
 
 --speeds (km/h) and --loads (t) take a list 20,60 or an inclusive range start:stop:step. The
 default is the paper's grid: 25 speeds x 11 loads = 275 runs of 10 s. Every option is checked
@@ -10,7 +12,8 @@ before anything runs or is written; a bad one ends the command with one line nam
 
 One case (scenarios/sweep_case.py): build the model, static equilibrium, simulate, RMS of the
 vertical acceleration of each axle box (transient excluded) and its PSD peaks; it ends ok,
-diverged (with the time; the sweep goes on) or error (with the message).
+diverged (with the time; the sweep goes on) or error (with the message). --solver paper runs
+every case with MATLAB ode45's algorithm (--rtol / --atol, default 1e-3 / 1e-6), as the paper did.
 
 Cases run in local processes (at most --workers at a time) or, with --scheduler, on a
 dask.distributed cluster (optional extra: pip install -e ".[dask]"; start its workers with
@@ -310,6 +313,19 @@ def build_parser():
     ap.add_argument("--scheduler", type=_scheduler_address, default=None, metavar="ADDRESS",
                     help="run the cases on the dask.distributed scheduler at ADDRESS "
                          "(needs the dask extra)")
+    ap.add_argument("--solver", choices=SOLVERS, default="converged",
+                    help="time integration: 'converged' = DOPRI5 with the step capped inside its "
+                         "stability region; 'paper' = the paper's MATLAB ode45 step-size control "
+                         "(reproduces what the paper's integrator did, not a converged solution)")
+    ap.add_argument("--rtol", type=cli.TOLERANCE, default=None,
+                    help="relative tolerance of the paper solver (--solver paper only; default 1e-3)")
+    ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
+                    default=None,
+                    help="absolute tolerance on every coordinate and velocity (default: 1e-8 with "
+                         "--solver converged, 1e-6 with --solver paper)")
+    ap.add_argument("--start", choices=STARTS, default="equilibrium",
+                    help="initial state: 'equilibrium' = static equilibrium plus the default "
+                         "perturbation; 'reference' = the unloaded reference configuration (q = 0)")
     ap.add_quiet()
     ap.add_argument("--force-diverge", type=FORCE_LIMIT, default=None, metavar="LIMIT",
                     help="test hook: the solver's divergence limit for every case (normally "
@@ -328,11 +344,14 @@ def main(argv=None):
             except ImportError:
                 ap.error("--scheduler: needs dask.distributed, which is not installed "
                          "(pip install -e \".[dask]\")")
+        if a.rtol is not None and a.solver != "paper":
+            ap.error("--rtol: applies to --solver paper only (the converged solver uses --atol)")
     except SystemExit as exit_:
         return exit_.code if isinstance(exit_.code, int) else 2
     try:
         table = run_sweep(a.speeds, a.loads, a.duration, a.out, a.workers, a.params, a.rig,
-                          a.scheduler, progress=not a.quiet, force_diverge=a.force_diverge)
+                          a.scheduler, progress=not a.quiet, force_diverge=a.force_diverge,
+                          solver=a.solver, rtol=a.rtol, atol=a.atol, start=a.start)
     except UsageError as err:
         say(f"error: {' '.join(str(err).split())}")
         return 2

@@ -40,7 +40,7 @@ F_OUT = 5000.0            # output rate of a case (Hz)
 BOX_KEYS = ("ab1L", "ab1R", "ab2L", "ab2R")
 RIGS = ("two-roller", "one-roller", "both-driven", "track")  # = model.bogie.RIGS (no exudyn import)
 SOLVERS = ("converged", "paper")
-STARTS = ("equilibrium",)
+STARTS = ("equilibrium", "reference")
 SOLVER_DEFAULTS = {"solver": "converged", "rtol": None, "atol": None, "start": "equilibrium"}
 ROOT = Path(__file__).resolve().parents[1]
 RUN_LOG_ENV = "BOGLAB_SWEEP_RUN_LOG"

@@ -13,11 +13,11 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 
-COMMANDS = ["scenarios.nominal", "scenarios.contact_patches", "scenarios.modes", "scenarios.rigs",
+COMMANDS = ["scenarios.nominal", "scenarios.sweep", "scenarios.contact_patches", "scenarios.modes", "scenarios.rigs",
             "scenarios.defects", "scenarios.lenoir", "scenarios.render", "scenarios.view",
             "validation.crosscheck", "validation.calibrate", "validation.paper_comparison",
-            "benchmarks.bench_model", "benchmarks.bench_fastsim", "benchmarks.bench_sweep"]
-# scenarios.sweep is split and moved onto scenarios.cli separately; add it here when it is.
+            "benchmarks.bench_model", "benchmarks.bench_fastsim", "benchmarks.bench_sweep",
+            "benchmarks.bench_paper_solver", "validation.solver_artifact"]
 
 COMMON_UNITS = {"--speed": "[km/h]", "--load": "[t]", "--duration": "[s]"}
 

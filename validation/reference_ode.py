@@ -75,7 +75,8 @@ the mean longitudinal creepage of the loaded front contacts) in 22 unknowns (q a
 spin rate Omega_1), started from the reference configuration lowered by the Hertz approaches;
 this is the exact free-rolling condition that model/statics.py reaches by a fixed-point
 iteration on Omega_1. Dynamics: scipy.integrate.solve_ivp(RK45) on [q, q_t] with tight absolute
-and relative tolerances.
+and relative tolerances, or (method="paper") MATLAB ode45's algorithm from model/ode45.py, the
+one generic numerics module shared with model/ (no Exudyn).
 """
 from __future__ import annotations
 
@@ -87,6 +88,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 from scipy.integrate import solve_ivp
+from scipy.interpolate import CubicSpline
 from scipy.optimize import root
 
 from contact.fastsim import fastsim_kernel
@@ -102,7 +104,7 @@ REC = ("N", "approach", "xi", "eta", "spin", "Fx", "Fy", "Mz", "a", "b", "Px", "
 # indices into the parameter vector pr
 (G_, MF, IFX, IFY, IFZ, MW, IWX, IWY, IWZ, MB, AA, BB, HF, HS, HX, BL, HL, FL, KPZ, KPY, KPX,
  CEQ, CPY, CPX, KRAD, KAX, CRAD, CAX, OPF, OPR, OBF, OBR, OM1, OM2, VV, MU, CN, VEPS, KF, CF,
- R0, E0, GAM, NX, NY, MODE1, MODE2, NPAR) = range(48)
+ R0, E0, GAM, NX, NY, MODE1, MODE2, KS, NPAR) = range(49)
 # columns of the contact table ct
 (C_WS, C_KIND, C_SIG, C_ALPHA, C_CX, C_CY, C_CZ, C_RM, C_RC, C_OMS, C_KH, C_A1, C_B1, C_L1,
  C_L2, C_L3, NCT) = range(17)
@@ -118,6 +120,25 @@ def read_params(path=None):
 
 # ------------------------------------------------------------------------------------------
 # compiled kernel
+
+
+@njit(cache=True)
+def _series_hertz(d, kh, ks):
+    """Normal force of a Hertz contact (K_H d_H^1.5) in series with a linear support spring
+    (ks, N/m along the normal; ks <= 0: rigid support) for the total approach d > 0.
+    With u = sqrt(d_H): d = u^2 + (kh/ks) u^3, convex and increasing in u > 0, so Newton from
+    u = sqrt(d) (an upper bound) decreases monotonically to the root."""
+    if ks <= 0.0:
+        return kh * d ** 1.5
+    c = kh / ks
+    u = math.sqrt(d)
+    for _ in range(60):
+        g = u * u + c * u * u * u - d
+        du = g / (2.0 * u + 3.0 * c * u * u)
+        u -= du
+        if abs(du) <= 1e-15 * u:
+            break
+    return kh * u * u * u
 
 
 @njit(cache=True)
@@ -320,7 +341,7 @@ def _wheelset_contacts(i, q, qt, pr, ct, rec, F, Mo):
                 vs[2] = -oms * (P[0] - C[0])
             dv = vw - vs
             vn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2]
-            Nf = ct[k, C_KH] * dl ** 1.5 - pr[CN] * vn
+            Nf = _series_hertz(dl, ct[k, C_KH], pr[KS]) - pr[CN] * vn
             if Nf > 0.0:
                 a = ct[k, C_A1] * Nf ** (1.0 / 3.0)
                 b = ct[k, C_B1] * Nf ** (1.0 / 3.0)
@@ -525,6 +546,7 @@ class ReferenceModel:
         pr[OM1], pr[OM2], pr[VV] = V / p["r0"], 0.0, V
         modes = {"none": 0.0, "fastsim": 1.0, "coulomb": 2.0}
         pr[MODE1], pr[MODE2] = modes[tangential_front], modes[tangential_rear]
+        pr[KS] = p.get("support_stiffness", 0.0)
         self.pr = pr
         self.ct = self._contact_table()
         self.rec = (np.zeros((4, len(REC))), np.zeros((2, len(REC))))
@@ -539,7 +561,8 @@ class ReferenceModel:
         cg = 1.0 / math.sqrt(1.0 + gam * gam)
         delta = math.asin(d / (2.0 * (r0 + rR)))
         self.delta = delta
-        E, nu, Gs = p["young"], p["poisson"], p["shear_modulus"]
+        E, nu = p["young"], p["poisson"]
+        Gs = p["shear_modulus"] * p.get("creep_reduction", 1.0)   # creep coefficients k G a b C
         rows = []
         for i, (x, kind) in enumerate(((a, ROLLER), (-a, RAIL))):
             alphas = (delta, -delta) if kind == ROLLER else (0.0,)
@@ -602,7 +625,9 @@ class ReferenceModel:
             n_per = 2 if i == 0 else 1
             ang = self.delta if i == 0 else 0.0
             Nf = self.wheel_load[i] / (n_per * math.cos(ang))
-            dz.append(-(Nf / self.ct[k, C_KH]) ** (2.0 / 3.0) / math.cos(ang))
+            ks = self.pr[KS]
+            dz.append(-((Nf / self.ct[k, C_KH]) ** (2.0 / 3.0) + (Nf / ks if ks > 0 else 0.0))
+                      / math.cos(ang))
         a = self.p["half_wheelbase"]
         q[0] = 0.5 * (dz[0] + dz[1])
         q[3] = (dz[1] - dz[0]) / (2 * a)
@@ -682,10 +707,22 @@ class ReferenceModel:
             D[:, j] = -(self.rhs(q, dq) - self.rhs(q, -dq)) / (2 * hv)
         return self.mass_matrix(q), D, K
 
-    def simulate(self, duration, q0=None, qt0=None, t_eval=None, rtol=1e-10, atol_q=1e-12,
-                 atol_v=1e-9, perturbation=None, f_out=5000.0):
-        """Integrate with solve_ivp(RK45). Default start: static equilibrium + the default
-        perturbation {y1: 1e-4, psi1: 1e-4}, zero velocities. Returns dict(t, q, qt, qtt, stats)."""
+    def simulate(self, duration, q0=None, qt0=None, t_eval=None, rtol=None, atol_q=1e-12,
+                 atol_v=1e-9, perturbation=None, f_out=5000.0, method="RK45", atol=1e-6):
+        """Integrate the reference ODE. Default start: static equilibrium + the default
+        perturbation {y1: 1e-4, psi1: 1e-4}, zero velocities. Returns dict(t, q, qt, qtt, stats).
+
+        method="RK45" (default): scipy's solve_ivp(RK45), rtol (default 1e-10) and the absolute
+        tolerances atol_q, atol_v of the coordinates and velocities, output at t_eval (default
+        the uniform grid at f_out).
+        method="paper": MATLAB ode45's algorithm (model/ode45.py, generic numerics, shared with the
+        Exudyn model's paper solver) at rtol (default 1e-3) and the scalar atol (default 1e-6),
+        MaxStep 0.1 x duration, Refine 4; the result is resampled on the uniform grid at f_out by
+        cubic splines through the ode45 output points and also carries raw = {t, q, qt, qtt} at
+        those points and steps = {t, h, err} of the accepted steps.
+        """
+        if method not in ("RK45", "paper"):
+            raise ValueError(f"method must be 'RK45' or 'paper', got {method!r}")
         if q0 is None:
             qs = self.q_static if self.q_static is not None else self.static_equilibrium()
             q0 = qs.copy()
@@ -702,10 +739,13 @@ class ReferenceModel:
         def f(t, y):
             nev[0] += 1
             return _ode(y, pr, ct, *rec)
+        if method == "paper":
+            return self._simulate_paper(f, duration, y0, 1e-3 if rtol is None else rtol, atol,
+                                        t_eval)
         atol = np.concatenate([np.full(N, atol_q), np.full(N, atol_v)])
         w0 = time.perf_counter()
-        sol = solve_ivp(f, (0.0, duration), y0, method="RK45", t_eval=t_eval, rtol=rtol,
-                        atol=atol, dense_output=False)
+        sol = solve_ivp(f, (0.0, duration), y0, method="RK45", t_eval=t_eval,
+                        rtol=1e-10 if rtol is None else rtol, atol=atol, dense_output=False)
         wall = time.perf_counter() - w0
         if not sol.success:
             raise RuntimeError(f"reference integration failed: {sol.message}")
@@ -715,3 +755,21 @@ class ReferenceModel:
         return {"t": sol.t, "q": q, "qt": qt, "qtt": qtt,
                 "stats": {"rhs_evaluations": nev[0], "wall_time_s": wall,
                           "real_time_factor": wall / duration, "steps": int((nev[0] - 2) / 6)}}
+
+    @staticmethod
+    def _simulate_paper(f, duration, y0, rtol, atol, t_grid):
+        from model.ode45 import ode45, SOLVER_NAME
+        w0 = time.perf_counter()
+        r = ode45(f, (0.0, float(duration)), y0, rtol=rtol, atol=atol)
+        wall = time.perf_counter() - w0
+        if not r.success:
+            raise RuntimeError(f"reference integration failed: {r.message}")
+        raw = {"t": r.t, "q": r.y[:, :N], "qt": r.y[:, N:], "qtt": r.yp[:, N:]}
+        out = {k: CubicSpline(r.t, raw[k], axis=0)(t_grid) for k in ("q", "qt", "qtt")}
+        return {"t": np.asarray(t_grid), **out, "raw": raw,
+                "steps": {"t": r.t_steps, "h": r.h_steps, "err": r.err_steps},
+                "stats": {"solver": f"paper ({SOLVER_NAME})", "rtol": float(rtol),
+                          "atol": float(atol), "rhs_evaluations": r.n_fevals, "wall_time_s": wall,
+                          "real_time_factor": duration / wall, "steps": r.n_steps,
+                          "rejected_steps": r.n_rejected,
+                          "median_step_s": float(np.median(r.h_steps))}}
