@@ -11,19 +11,24 @@ paper <= 3 x converged on the 10 s nominal case.
 """
 from __future__ import annotations
 
-import argparse
 import statistics
 
 
+def build_parser():
+    from scenarios import cli
+    ap = cli.Parser("benchmarks.bench_paper_solver", __doc__)
+    ap.add_duration(10.0)
+    ap.add_speed(50.0)
+    ap.add_load(10.0)
+    ap.add_argument("--repeat", type=cli.Number("-", 1, 100, integer=True), default=2,
+                    help="runs of each solver, alternated")
+    ap.add_argument("--rtol", type=cli.TOLERANCE, default=1e-3, help="paper solver RelTol")
+    ap.add_argument("--atol", type=cli.TOLERANCE, default=1e-6, help="paper solver AbsTol")
+    return ap
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--duration", type=float, default=10.0, help="simulated time (s)")
-    ap.add_argument("--speed", type=float, default=50.0, help="km/h")
-    ap.add_argument("--load", type=float, default=10.0, help="t")
-    ap.add_argument("--repeat", type=int, default=2, help="runs of each solver, alternated")
-    ap.add_argument("--rtol", type=float, default=1e-3, help="paper solver RelTol")
-    ap.add_argument("--atol", type=float, default=1e-6, help="paper solver AbsTol")
-    a = ap.parse_args(argv)
+    a = build_parser().parse_args(argv)
     from model.bogie import BogieModel
     m = BogieModel(speed_kmh=a.speed, load_t=a.load, graphics=False)
     m.static_equilibrium()

@@ -180,7 +180,7 @@ def run_case(spec):
            "rms": None, "psd_peaks": None, "diverged_at_s": None, "message": "", "steps": None,
            "rejected_steps": None, "rhs_evaluations": None, "sim_wall_time_s": None,
            "real_time_factor": None, "rms_window_s": None, "atol_used": spec["atol"],
-           "worker_code_version": None, "pid": os.getpid(), "host": socket.gethostname(),
+           "rtol_used": spec["rtol"], "median_step_s": None, "worker_code_version": None, "pid": os.getpid(), "host": socket.gethostname(),
            "started_unix": time.time()}
     w0 = time.perf_counter()
     with _CASE_LOCK, contextlib.redirect_stdout(io.StringIO()):
@@ -192,9 +192,16 @@ def run_case(spec):
             if "v" not in _WORKER_CODE:
                 _WORKER_CODE["v"] = code_version(Path(solver.__file__).resolve().parents[1])
             res["worker_code_version"] = _WORKER_CODE["v"]
-            if res["atol_used"] is None and spec["solver"] == "converged":
-                import inspect
-                res["atol_used"] = inspect.signature(solver.simulate).parameters["atol"].default
+            import inspect
+            if spec["solver"] == "paper":
+                from model.paper_solver import simulate_paper
+                defaults = inspect.signature(simulate_paper).parameters
+                if res["rtol_used"] is None:
+                    res["rtol_used"] = defaults["rtol"].default
+            else:
+                defaults = inspect.signature(solver.simulate).parameters
+            if res["atol_used"] is None:
+                res["atol_used"] = defaults["atol"].default
             params = _load_params_text(spec["params_text"], spec["params_sha256"])
             saved = dict(solver.LIMITS)
             if spec.get("force_diverge") is not None:
@@ -212,7 +219,7 @@ def run_case(spec):
             res.update(status="ok", rms=rms, psd_peaks=peaks, steps=st["steps"],
                        rejected_steps=st["rejected_steps"], rhs_evaluations=st["rhs_evaluations"],
                        sim_wall_time_s=st["wall_time_s"], real_time_factor=st["real_time_factor"],
-                       rms_window_s=[t0, spec["duration_s"]])
+                       rms_window_s=[t0, spec["duration_s"]], median_step_s=st.get("median_step_s"))
         except Exception as err:  # noqa: BLE001 - a failing case is a result, not a crash
             if solver is not None and isinstance(err, solver.DivergenceError):
                 res.update(status="diverged", diverged_at_s=float(err.t), message=str(err)[:600])

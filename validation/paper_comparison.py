@@ -554,9 +554,9 @@ def build_parser():
     ap.add_argument("--workers", type=cli.WORKERS, default=2,
                     help="parallel processes of the reduced sweeps")
     ap.add_argument("--rtol", type=cli.TOLERANCE, default=1e-3,
-                    help="relative tolerance of the paper's solver (MATLAB's default)")
+                    help="relative tolerance of the paper's solver (MATLAB's own value)")
     ap.add_argument("--atol", type=cli.TOLERANCE, default=1e-6,
-                    help="absolute tolerance of the paper's solver (MATLAB's default)")
+                    help="absolute tolerance of the paper's solver (MATLAB's own value)")
     ap.add_argument("--start", choices=("equilibrium", "reference"), default="reference",
                     help="initial state of the paper's-solver runs: the unloaded reference "
                          "configuration (as the paper's 1.5e4 m/s^2 transient suggests) or the "

@@ -449,7 +449,7 @@ def _conclusions(study, speed_rows, sl):
     return c
 
 
-def main(argv=None):
+def build_parser():
     from scenarios import cli
     ap = cli.Parser("validation.solver_artifact", __doc__)
     ap.add_out()
@@ -460,7 +460,12 @@ def main(argv=None):
                     help="simulated time of each run (the second half is analysed)")
     ap.add_argument("--quick", action="store_true",
                     help="0.3 s runs on a small grid (for tests; lines are then coarse)")
-    args = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None):
+    from scenarios import cli
+    args = build_parser().parse_args(argv)
     out = Path(args.out)
     dur = 0.3 if args.quick else args.duration
     pairs = TOLERANCES[:2] if args.quick else TOLERANCES
