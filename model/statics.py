@@ -22,7 +22,9 @@ def _solver(model):
     s = getattr(model, "_static_solver", None)
     if s is None:
         s = exu.MainSolverStatic()
-        s.InitializeSolver(model.mbs, exu.SimulationSettings())
+        settings = exu.SimulationSettings()
+        settings.solution.file.write = False   # no solution/coordinatesSolution.txt in the cwd
+        s.InitializeSolver(model.mbs, settings)
         model._static_solver = s
     return s
 

@@ -87,10 +87,11 @@ class Scene:
     contact normal-force arrows with labels (from the contact records at the true state).
     """
 
-    def __init__(self, model, q_static=None, arrows=True):
+    def __init__(self, model, q_static=None, arrows=True, on_draw=None):
         import exudyn as exu
         from exudyn.itemInterface import ObjectGround, VObjectGround
         self.exu, self.model, self.arrows = exu, model, arrows
+        self.on_draw = on_draw       # called once per redraw (scenarios.view counts frames with it)
         self.p = p = model.p
         self.q_static = np.array(model.q_static if q_static is None else q_static, dtype=float)
         self.omega_roller = model.V / p.roller_radius
@@ -196,6 +197,8 @@ class Scene:
         g = list(self.static_graphics) + self._roller_graphics(t)
         if self.arrows:
             g += self._arrow_graphics()
+        if self.on_draw is not None:
+            self.on_draw()
         return g
 
     # --- state --------------------------------------------------------------------------------

@@ -1,12 +1,23 @@
-"""Interactive replay of a run in Exudyn's SolutionViewer (needs a display with OpenGL).
+"""Interactive replay of a run in Exudyn's SolutionViewer with its OpenGL renderer (needs a display).
 
-    python -m scenarios.view RUN_FOLDER [--magnification 1000] [--rate 200]
+    python -m scenarios.view RUN_FOLDER [--magnification 1000] [--camera iso] [--size 1024x768]
+    xvfb-run -a python -m scenarios.view RUN_FOLDER --frames 20 --save-frame view.png --close
 
 RUN_FOLDER holds timeseries.npz and summary.json (scenarios.nominal). The Exudyn solution file
 RUN_FOLDER/solution.txt is written from timeseries.npz if missing (about --rate rows per second);
 it loads with exudyn.utilities.LoadSolutionFile. The deviations from the static equilibrium are
 magnified by --magnification in the replay (the file itself holds the true coordinates).
-Without a display use `python -m scenarios.render RUN_FOLDER` (headless raytracer).
+
+The renderer runs single-threaded: the rig (rollers, rails, pedestals) is drawn by a Python
+graphics user function, which Exudyn's render thread cannot call while the main thread sits in
+the Tk loop of the viewer's control panel (multi-threaded, the scene stayed white). In the
+single-threaded mode the viewer's own idle tasks draw every frame, with or without a real display
+(under Xvfb the Mesa software OpenGL, llvmpipe, draws it).
+
+--frames N lets the viewer play N frames, --save-frame FILE then writes the window's picture with
+the renderer's own image export (RedrawAndSaveImage, PNG), and --close closes the viewer by
+itself: together a proof that the viewer draws the bogie on a machine without a screen.
+Without a display at all use `python -m scenarios.render RUN_FOLDER` (headless raytracer).
 """
 from __future__ import annotations
 
@@ -40,16 +51,109 @@ def load_solution(folder, rate=200.0, magnification=1.0, q_static=None):
     return sol
 
 
+def check_options(a):
+    """Option checks before anything is opened or written (ValueError names the option)."""
+    from scenarios import render
+    if not (np.isfinite(a.rate) and a.rate > 0):
+        raise ValueError(f"--rate must be a finite number of rows per second > 0, got {a.rate!r}")
+    if a.frames is not None and not (1 <= a.frames <= 100000):
+        raise ValueError(f"--frames must be an integer from 1 to 100000, got {a.frames}")
+    if a.save_frame is not None:
+        if Path(a.save_frame).suffix.lower() != ".png":
+            raise ValueError(f"--save-frame must name a .png file, got {a.save_frame!r}")
+        if not Path(a.save_frame).resolve().parent.is_dir():
+            raise ValueError(f"--save-frame: folder {Path(a.save_frame).parent} does not exist")
+    if a.close and a.frames is None:
+        raise ValueError("--close needs --frames N (the number of frames to play before closing)")
+    if a.save_frame is not None and a.frames is None:
+        raise ValueError("--save-frame needs --frames N (the frame after which the picture is saved)")
+    render.check_magnification(a.magnification)
+    render.parse_cameras([a.camera])
+    return render.parse_size(a.size)
+
+
+class FrameWatch:
+    """Counts the frames the viewer draws; after `frames` saves the picture and/or closes the viewer.
+
+    It is called from the rig's graphics user function, i.e. inside a redraw, so the saving is
+    deferred to the Tk loop (after_idle), where the renderer may redraw again.
+    """
+
+    def __init__(self, SC, mbs, frames, save_frame=None, close=False):
+        self.SC, self.mbs, self.frames = SC, mbs, frames
+        self.save_frame, self.close = save_frame, close
+        self.drawn, self.done, self.saved = 0, False, None
+
+    def __call__(self):
+        self.drawn += 1
+        if self.frames is None or self.done or self.drawn < self.frames:
+            return
+        self.done = True
+        import tkinter
+        root = tkinter._default_root   # the viewer's Tk root (exudyn.misc.GUI.GetTkRootAndNewWindow)
+        if root is None:                # no Tk loop (not expected): finish right away
+            self.finish()
+        else:
+            root.after_idle(self.finish)
+
+    def finish(self):
+        if self.save_frame is not None:
+            self.saved = save_frame(self.SC, self.save_frame)
+        if self.close:
+            self.mbs.SetRenderEngineStopFlag(True)   # the viewer's dialog quits on this flag
+
+
+def save_frame(SC, file):
+    """Save the render window with Exudyn's own image export (RedrawAndSaveImage) as a PNG."""
+    file = Path(file).resolve()
+    ex = SC.visualizationSettings.exportImages
+    ex.saveImageFormat = "PNG"
+    ex.saveImageSingleFile = True
+    ex.saveImageFileName = str(file.with_suffix(""))   # Exudyn adds the extension
+    if file.exists():
+        file.unlink()
+    SC.renderer.RedrawAndSaveImage()
+    return file
+
+
+def start_renderer(SC, camera, size):
+    """Start the OpenGL window single-threaded, sized, looking along the render camera `camera`."""
+    from scenarios import render
+    vs = SC.visualizationSettings
+    vs.general.useMultiThreadedRendering = False
+    vs.general.autoFitScene = False
+    vs.view0.window.renderWindowSize = [int(size[0]), int(size[1])]
+    if not SC.renderer.Start():
+        raise RuntimeError("Exudyn's renderer did not start (no OpenGL window)")
+    cam = render.CAMERAS[camera]
+    st = SC.renderer.GetState()
+    st["modelRotation"] = render.camera_rotation(camera)
+    st["centerPoint"] = list(cam["centre"])
+    st["zoom"] = cam["zoom"]
+    SC.renderer.SetState(st)
+    SC.renderer.DoIdleTasks(0)
+
+
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    from scenarios import render
+    ap = argparse.ArgumentParser(prog="python -m scenarios.view", description=__doc__.split("\n")[0],
+                                 epilog="cameras: " + "; ".join(f"{k}: {v['text']}"
+                                                               for k, v in render.CAMERAS.items()))
     ap.add_argument("folder", help="run folder with timeseries.npz and summary.json")
     ap.add_argument("--magnification", type=float, default=1000.0,
-                    help="factor on the deviation from equilibrium (default 1000)")
-    ap.add_argument("--rate", type=float, default=200.0, help="rows per second when writing solution.txt")
+                    help="factor on the deviation from equilibrium, > 0 (default 1000)")
+    ap.add_argument("--rate", type=float, default=200.0,
+                    help="rows per second of simulated time when writing a missing solution.txt (default 200)")
+    ap.add_argument("--camera", default="iso", help=f"initial view, one of {', '.join(render.CAMERAS)} (default iso)")
+    ap.add_argument("--size", default="1024x768", help="render window WIDTHxHEIGHT in pixels (default 1024x768)")
+    ap.add_argument("--frames", type=int, default=None,
+                    help="play this many frames, then --save-frame and/or --close (default: run until closed)")
+    ap.add_argument("--save-frame", default=None, metavar="FILE.png",
+                    help="after --frames, save the render window as this PNG (the renderer's own image export)")
+    ap.add_argument("--close", action="store_true", help="close the viewer by itself after --frames")
     a = ap.parse_args(argv)
-    from scenarios import render
     try:
-        render.check_magnification(a.magnification)
+        size = check_options(a)
         render.load_timeseries(a.folder)
         if not has_display():
             ap.exit(4, "error: no display available (DISPLAY is not set): the interactive viewer needs "
@@ -57,17 +161,29 @@ def main(argv=None):
                        "scenarios.view ...` for a virtual display, or render headless with "
                        f"`python -m scenarios.render {a.folder}`\n")
         model, q_static = render.model_for_folder(a.folder)
-        render.Scene(model, q_static, arrows=False)
+        watch = FrameWatch(model.SC, model.mbs, a.frames, a.save_frame, a.close)
+        render.Scene(model, q_static, arrows=False, on_draw=watch)
         sol = load_solution(a.folder, a.rate, a.magnification, q_static)
     except (ValueError, FileNotFoundError) as err:
         ap.exit(2, f"error: {err}\n")
-    import exudyn as exu
     from exudyn.interactive import SolutionViewer
-    print(f"replaying {sol['nRows']} rows, magnification x{a.magnification:g}", file=sys.stderr)
+    vs = model.SC.visualizationSettings
+    vs.general.renderWindowString = (f"BOGLAB run {a.folder}: {model.speed_kmh:g} km/h, {model.load_t:g} t, "
+                                     f"{model.rig}; displacements magnified x{a.magnification:g}")
+    vs.general.showSolverTime = True
+    print(f"replaying {sol['nRows']} rows, magnification x{a.magnification:g}"
+          + (f", {a.frames} frames" if a.frames else ""), file=sys.stderr)
     try:
-        SolutionViewer(model.mbs, sol, title=f"BOGLAB run {a.folder} (magnification x{a.magnification:g})")
-    except Exception as err:  # e.g. GLFW cannot open a window
+        start_renderer(model.SC, a.camera, size)
+        SolutionViewer(model.mbs, sol, runMode=0, title=f"BOGLAB run {a.folder} (magnification x{a.magnification:g})")
+    except Exception as err:  # e.g. GLFW / Tk cannot open a window
         ap.exit(4, f"error: the Exudyn viewer could not open a window ({err}); use scenarios.render\n")
+    if a.frames is not None and not watch.done:
+        ap.exit(4, f"error: the viewer closed after {watch.drawn} of {a.frames} frames\n")
+    if a.save_frame is not None:
+        if watch.saved is None or not Path(watch.saved).is_file():
+            ap.exit(4, f"error: the renderer did not write {a.save_frame}\n")
+        print(f"wrote {watch.saved} (frame {a.frames}, {a.camera} view)", file=sys.stderr)
     return 0
 
 
