@@ -72,7 +72,7 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
     render.write_solution_file(outdir / "solution.txt", res["t"][::step], res["q"][::step],
-                               res["qt"][::step])
+                               res["qt"][::step], writer="scenarios.nominal")
     try:
         files += [f.name for f in render.static_snapshot(render.Scene(model, q_static), outdir)]
     except Exception as err:  # pictures are a convenience: never lose a finished run over them

@@ -1,7 +1,7 @@
-"""Headless pictures of a run: PNG frames, GIF animation, static snapshot, STL / VTK export (issue #6).
+"""Headless pictures of a run: PNG frames, GIF and MP4 animations, static snapshot, STL / VTK export.
 
     python -m scenarios.render RUN_FOLDER [--magnification 1000] [--cameras side,front,iso]
-        [--start 0] [--end 1] [--interval 0.02] [--fps 25] [--size 800x600] [--no-gif]
+        [--start 0] [--end 1] [--interval 0.02] [--fps 25] [--size 800x600] [--no-gif] [--no-mp4]
         [--stl] [--vtk] [--run --duration 1 --speed 50 --load 10 --rig two-roller]
 
 RUN_FOLDER holds timeseries.npz and summary.json of a scenario run (scenarios.nominal); with
@@ -9,9 +9,15 @@ RUN_FOLDER holds timeseries.npz and summary.json of a scenario run (scenarios.no
 raytracer, which needs neither a display nor OpenGL. Every coordinate's deviation from the static
 equilibrium is multiplied by the magnification before it is drawn (the motions are micrometres);
 the factor is printed on every picture. Output (in RUN_FOLDER/render unless --out):
-frames/<camera>_NNNN.png, <camera>.gif, static_<camera>.png (equilibrium, magnification 1),
+frames/<camera>_NNNN.png, <camera>.gif, <camera>.mp4 (H.264, needs the optional extra `video`:
+imageio-ffmpeg; without it a one-line note and the GIF only), static_<camera>.png (equilibrium,
+magnification 1),
 scene.stl (static geometry, with --stl), vtk/scene_NNNN.vtk + scene.vtk.series (with --vtk), and
 RUN_FOLDER/solution.txt (Exudyn solution file for scenarios.view / exudyn.utilities.LoadSolutionFile).
+Progress: one line every 2 s with frames done / total and the estimated time left.
+The first frame of a run is its perturbed start, not an equilibrium: the picture says so, and
+what the magnification does to the initial yaw. Force labels give the true normal forces; the
+static ones are printed on the picture for comparison.
 """
 from __future__ import annotations
 
@@ -39,6 +45,8 @@ CAMERAS = {
 }
 FORCE_SCALE = 0.4 / 50e3       # arrow length per newton: 0.4 m for 50 kN
 ARROW_OFFSET = 0.11          # arrows drawn this far outside the contact point (m)
+LABEL_Y = 1.25               # force labels drawn at |y| = 1.25 m: outside wheels, rollers, shafts and
+#                              pedestals (|y| <= 1.16 m), so no body hides them in the side/iso views
 SOLUTION_FILE = "solution.txt"
 MAX_SIZE = 4000
 
@@ -117,6 +125,7 @@ class Scene:
         vs.connectors.springNumberOfWindings = 6
         vs.connectors.defaultSize = 0.12
         self._view_initialised = False
+        self.static_forces_text = self._static_forces_text() if arrows else ""
         self.set_state(self.q_static, np.zeros_like(self.q_static), 0.0)
 
     # --- geometry -----------------------------------------------------------------------------
@@ -176,20 +185,34 @@ class Scene:
             g.append(gfx.Move(cyl, c, R))
         return g
 
-    def _arrow_graphics(self):
-        import exudyn.graphics as gfx
-        g = []
+    def _arrows(self):
+        """(start, vector, N, label point or None) of every contact normal-force arrow."""
+        out = []
         for P, d, N, sigma in self.forces or []:
             if N <= 0:
                 continue
             length = N * FORCE_SCALE
             P = P + np.array([0.0, sigma * ARROW_OFFSET, 0.0])   # outside the wheel's face
             start = P - d * length
-            g.append(gfx.Arrow(pAxis=list(start), vAxis=list(d * length), radius=0.008,
-                               color=gfx.color.red, headFactor=2.5, headStretch=3, nTiles=12))
+            at = None
             if sigma < 0:   # labels on the right wheel only (the side view looks at it)
-                g.append(gfx.Text(point=list(start - 0.03 * d), text=f"{N / 1e3:.1f} kN",
-                                  color=gfx.color.red))
+                at = start - 0.03 * d
+                at[1] = sigma * LABEL_Y  # in front of everything seen from the right (-y) side
+            out.append((start, d * length, N, at))
+        return out
+
+    def label_points(self):
+        """Where the force labels are drawn (m) and their texts."""
+        return [(at, f"{N / 1e3:.1f} kN") for _, _, N, at in self._arrows() if at is not None]
+
+    def _arrow_graphics(self):
+        import exudyn.graphics as gfx
+        g = []
+        for start, vec, N, at in self._arrows():
+            g.append(gfx.Arrow(pAxis=list(start), vAxis=list(vec), radius=0.008,
+                               color=gfx.color.red, headFactor=2.5, headStretch=3, nTiles=12))
+            if at is not None:
+                g.append(gfx.Text(point=list(at), text=f"{N / 1e3:.1f} kN", color=gfx.color.red))
         return g
 
     def _ground_graphics(self, mbs, itemNumber):
@@ -217,6 +240,30 @@ class Scene:
                 n = -(er + s * p.conicity * np.array([0.0, 1.0, 0.0])) * cg   # points into the wheel
                 out.append((np.array(rec[k, 10:13], dtype=float), n, float(rec[k, 0]), float(s)))
         return out
+
+    def _static_forces_text(self):
+        """The normal forces at the static equilibrium, per support kind (the yardstick for labels)."""
+        from contact.geometry import ROLLER
+        f = self._contact_forces(self.q_static, np.zeros_like(self.q_static))
+        kinds = [is_roller for _, _, is_roller in self._supports()]
+        parts = []
+        for roller, name in ((True, "roller"), (False, "rail")):
+            n = [N for (_, _, N, _), k in zip(f, kinds) if k == roller]
+            if n:
+                parts.append(f"{name} contacts {min(n) / 1e3:.1f}" + (f"-{max(n) / 1e3:.1f}"
+                             if max(n) - min(n) > 50 else "") + " kN")
+        return "at equilibrium: " + ", ".join(parts)
+
+    def deviation_note(self, q, magnification):
+        """Words for a frame far from equilibrium: which coordinates deviate and what x mag makes of it."""
+        from model.bogie import STATE_NAMES
+        dq = np.asarray(q, dtype=float) - self.q_static
+        big = [(n, v) for n, v in zip(STATE_NAMES, dq) if abs(v) > 1e-7]
+        if not big:
+            return ""
+        fmt = lambda n, v: (f"{n} {v * 1e3:+.2g} mrad" if n.startswith(("phi", "psi", "theta"))  # noqa: E731
+                            else f"{n} {v * 1e3:+.2g} mm")
+        return ", ".join(fmt(n, v) for n, v in big[:4])
 
     def set_state(self, q, qt, t, magnification=1.0):
         """Visualization state: q_static + magnification * (q - q_static); forces at the true q."""
@@ -258,11 +305,14 @@ class Scene:
             img = annotate(img, label)
         return img
 
-    def render(self, q, qt, t, camera="side", size=(800, 600), magnification=1.0, file=None):
+    def render(self, q, qt, t, camera="side", size=(800, 600), magnification=1.0, file=None, note=""):
+        """Picture of state (q, qt) at time t, magnified about equilibrium; `note`: an extra line."""
         self.set_state(q, qt, t, magnification)
         label = (f"displacement magnification x{magnification:g}   t = {t:.3f} s\n"
                  f"{self.model.speed_kmh:g} km/h, {self.model.load_t:g} t, {self.model.rig}   [{camera}]"
-                 + ("   arrows: normal forces, 0.4 m = 50 kN" if self.arrows else ""))
+                 + (f"\narrows: contact normal forces at the true state, 0.4 m = 50 kN; "
+                    f"{self.static_forces_text}" if self.arrows else "")
+                 + (f"\n{note}" if note else ""))
         img = self.image(camera, size, label)
         if file is not None:
             save_png(img, file)
@@ -299,6 +349,56 @@ def save_gif(images, file, fps):
               for i in images]
     frames[0].save(file, save_all=True, append_images=frames[1:], duration=int(round(1000 / fps)),
                    loop=0)
+
+
+def mp4_writer_available():
+    """None if MP4 can be written, else the one-line reason (imageio-ffmpeg is an optional extra)."""
+    try:
+        import imageio_ffmpeg
+        imageio_ffmpeg.get_ffmpeg_exe()
+    except Exception as err:  # ImportError, or the package without its ffmpeg binary
+        return (f"MP4 not written: imageio-ffmpeg is not available ({type(err).__name__}); "
+                f"pip install -e \".[video]\" adds it (the GIF is written)")
+    return None
+
+
+def save_mp4(images, file, fps):
+    """H.264 MP4 (yuv420p, plays everywhere) of RGB images; odd sizes are padded by one pixel."""
+    import imageio_ffmpeg
+    h, w = np.asarray(images[0]).shape[:2]
+    W, H = w + w % 2, h + h % 2
+    writer = imageio_ffmpeg.write_frames(str(file), (W, H), fps=float(fps), codec="libx264",
+                                         pix_fmt_out="yuv420p", macro_block_size=1, quality=7)
+    writer.send(None)
+    for im in images:
+        im = np.asarray(im, dtype=np.uint8)[..., :3]
+        if (W, H) != (w, h):
+            im = np.pad(im, ((0, H - h), (0, W - w), (0, 0)), mode="edge")
+        writer.send(np.ascontiguousarray(im))
+    writer.close()
+    return Path(file)
+
+
+class Progress:
+    """One line per step on stderr: frames done / total, elapsed and estimated time left."""
+
+    def __init__(self, total, quiet=False, every_s=2.0):
+        self.total, self.quiet, self.every_s = int(total), quiet, every_s
+        self.t0 = time.perf_counter()
+        self.last = -1e9
+        self.done = 0
+
+    def step(self, what=""):
+        self.done += 1
+        now = time.perf_counter()
+        if self.quiet or (now - self.last < self.every_s and self.done not in (1, self.total)):
+            return
+        self.last = now
+        el = now - self.t0
+        left = el / self.done * (self.total - self.done)
+        print(f"  render: frame {self.done}/{self.total} ({100 * self.done / self.total:.0f} %)"
+              f"{'  ' + what if what else ''}, {el:.1f} s elapsed, about {left:.0f} s left",
+              file=sys.stderr, flush=True)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -341,15 +441,17 @@ def export_stl(scene, file, magnification=1.0):
 
 
 # ----------------------------------------------------------------------------------------------
-def write_solution_file(file, t, q, qt=None):
-    """Exudyn text solution file (readable by exudyn.utilities.LoadSolutionFile) of t, q (, qt)."""
+def write_solution_file(file, t, q, qt=None, writer="scenarios.render"):
+    """Exudyn text solution file (readable by exudyn.utilities.LoadSolutionFile) of t, q (, qt).
+
+    `writer` (the command that wrote it) goes into the header line."""
     t, q = np.asarray(t, dtype=float), np.asarray(q, dtype=float)
     n = q.shape[1]
     cols = [q] if qt is None else [q, np.asarray(qt, dtype=float)]
     nv = 0 if qt is None else n
     data = np.column_stack([t] + cols)
     header = ["#Exudyn generic solver solution file",
-              f"#simulation started={time.strftime('%Y-%m-%d %H:%M:%S')} (written by scenarios.render)",
+              f"#simulation started={time.strftime('%Y-%m-%d %H:%M:%S')} (written by {writer})",
               "#columns contain: time, ODE2 displacements" + (", ODE2 velocities" if nv else ""),
               f"#number of system coordinates [nODE2, nODE1, nAlgebraic, nData] = [{n},0,0,0]",
               f"#number of written coordinates [nODE2, nVel2, nAcc2, nODE1, nVel1, nAlgebraic, nData] = "
@@ -363,14 +465,15 @@ def write_solution_file(file, t, q, qt=None):
     return Path(file)
 
 
-def solution_from_timeseries(folder, rate=200.0):
+def solution_from_timeseries(folder, rate=200.0, writer="scenarios.render"):
     """Write RUN_FOLDER/solution.txt from timeseries.npz, decimated to about `rate` Hz."""
     folder = Path(folder)
     ts = load_timeseries(folder)
     t = ts["t"]
     dt = t[1] - t[0] if len(t) > 1 else 1.0
     step = max(1, int(round(1.0 / (rate * dt))))
-    return write_solution_file(folder / SOLUTION_FILE, t[::step], ts["q"][::step], ts["qt"][::step])
+    return write_solution_file(folder / SOLUTION_FILE, t[::step], ts["q"][::step], ts["qt"][::step],
+                               writer=writer)
 
 
 def load_timeseries(folder):
@@ -418,10 +521,32 @@ def static_snapshot(scene, outdir, cameras=("side", "front", "iso"), size=(800, 
     return files
 
 
+def start_note(scene, q0, magnification):
+    """Why the first frame looks odd: the run starts from a perturbed equilibrium, magnified."""
+    from model.bogie import STATE_NAMES
+    dev = scene.deviation_note(q0, magnification)
+    if not dev:
+        return ""
+    dq = np.asarray(q0, dtype=float) - scene.q_static
+    ang = [(abs(v), n) for n, v in zip(STATE_NAMES, dq) if n.startswith(("phi", "psi", "theta"))]
+    amax, name = max(ang)
+    text = (f"start: equilibrium plus the initial perturbation {dev}: not an equilibrium, so the "
+            f"forces\ndiffer from the static ones")
+    big = math.degrees(magnification * amax)
+    if big > 2.0:
+        text += (f"; x{magnification:g} turns {name} {amax * 1e3:.2g} mrad into {big:.1f} deg "
+                 f"(a yawed wheelset shows its far wheel beside the near one)")
+    return text
+
+
 def render_folder(folder, out=None, magnification=1000.0, cameras=("side", "front", "iso"),
                   start=0.0, end=None, interval=0.02, fps=25.0, size=(800, 600), gif=True,
-                  stl=False, vtk=False, static=True, arrows=True, quiet=False):
-    """Render the frames of a run folder; returns a dict of written files and the time per frame."""
+                  stl=False, vtk=False, static=True, arrows=True, quiet=False, mp4=True):
+    """Render the frames of a run folder; returns a dict of written files and the time per frame.
+
+    Writes <camera>.gif and, with mp4 and imageio-ffmpeg installed, <camera>.mp4 beside it (without
+    imageio-ffmpeg a one-line note says so and the GIF is still written).
+    """
     magnification = check_magnification(magnification)
     cameras = parse_cameras(cameras)
     if not (interval > 0 and math.isfinite(interval)):
@@ -438,7 +563,11 @@ def render_folder(folder, out=None, magnification=1000.0, cameras=("side", "fron
     out = Path(out) if out is not None else folder / "render"
     model, q_static = model_for_folder(folder)
     scene = Scene(model, q_static, arrows=arrows)
-    written = {"frames": [], "gif": [], "static": [], "vtk": []}
+    written = {"frames": [], "gif": [], "mp4": [], "static": [], "vtk": []}
+    mp4_missing = mp4_writer_available() if mp4 else None
+    if mp4_missing:
+        written["mp4_note"] = mp4_missing
+        print(f"note: {mp4_missing}", file=sys.stderr)
     if not (folder / SOLUTION_FILE).is_file():
         written["solution"] = str(solution_from_timeseries(folder))
     if static:
@@ -450,19 +579,22 @@ def render_folder(folder, out=None, magnification=1000.0, cameras=("side", "fron
     times = np.arange(start, end + 1e-9, interval)
     rows = np.clip(np.searchsorted(t, times - 1e-9), 0, len(t) - 1)
     wall0, nimg = time.perf_counter(), 0
+    progress = Progress(len(cameras) * len(rows), quiet)
     for cam in cameras:
         images = []
         for j, i in enumerate(rows):
             f = out / "frames" / f"{cam}_{j:04d}.png"
-            images.append(scene.render(ts["q"][i], ts["qt"][i], t[i], cam, size, magnification, f))
+            images.append(scene.render(ts["q"][i], ts["qt"][i], t[i], cam, size, magnification, f,
+                                       start_note(scene, ts["q"][i], magnification) if i == 0 else ""))
             written["frames"].append(str(f))
             nimg += 1
-            if not quiet and j % 10 == 0:
-                print(f"  {cam}: frame {j + 1}/{len(rows)} (t = {t[i]:.3f} s)", file=sys.stderr, flush=True)
+            progress.step(f"{cam}, t = {t[i]:.3f} s")
         if gif:
             g = out / f"{cam}.gif"
             save_gif(images, g, fps)
             written["gif"].append(str(g))
+        if mp4 and not mp4_missing:
+            written["mp4"].append(str(save_mp4(images, out / f"{cam}.mp4", fps)))
     written["seconds_per_frame"] = (time.perf_counter() - wall0) / max(1, nimg)
     if vtk:
         vdir = out / "vtk"
@@ -481,10 +613,10 @@ def render_folder(folder, out=None, magnification=1000.0, cameras=("side", "fron
 
 
 def run_case(folder, duration=1.0, speed=50.0, load=10.0, rig="two-roller", params=None):
-    """Simulate a (short) case into folder with scenarios.nominal and write its solution file."""
+    """Simulate a (short) case into folder with scenarios.nominal (which writes solution.txt); its path."""
     from scenarios import nominal
     nominal.run(speed, load, duration, params, str(folder), rig, quiet=True)
-    return solution_from_timeseries(folder)
+    return Path(folder) / SOLUTION_FILE   # written by scenarios.nominal
 
 
 def main(argv=None):
@@ -499,9 +631,11 @@ def main(argv=None):
     ap.add_argument("--start", type=float, default=0.0, help="first frame time, s")
     ap.add_argument("--end", type=float, default=None, help="last frame time, s (default end of run)")
     ap.add_argument("--interval", type=float, default=0.02, help="simulated time between frames, s")
-    ap.add_argument("--fps", type=float, default=25.0, help="GIF playback frames per second")
+    ap.add_argument("--fps", type=float, default=25.0, help="GIF and MP4 playback frames per second (default 25)")
     ap.add_argument("--size", default="800x600", help="image size WIDTHxHEIGHT in pixels")
-    ap.add_argument("--no-gif", action="store_true")
+    ap.add_argument("--no-gif", action="store_true", help="omit the GIF animations")
+    ap.add_argument("--no-mp4", action="store_true",
+                    help="omit the MP4 videos (written beside the GIFs when imageio-ffmpeg is installed)")
     ap.add_argument("--no-arrows", action="store_true", help="omit the contact force arrows")
     ap.add_argument("--no-static", action="store_true", help="omit the static snapshots")
     ap.add_argument("--stl", action="store_true", help="export the static geometry as scene.stl")
@@ -523,12 +657,14 @@ def main(argv=None):
                 print(f"simulating {a.duration:g} s into {a.folder} ...", file=sys.stderr)
             run_case(a.folder, a.duration, a.speed, a.load, a.rig, a.params)
         w = render_folder(a.folder, a.out, a.magnification, cameras, a.start, a.end, a.interval, a.fps,
-                          size, not a.no_gif, a.stl, a.vtk, not a.no_static, not a.no_arrows, a.quiet)
+                          size, not a.no_gif, a.stl, a.vtk, not a.no_static, not a.no_arrows, a.quiet,
+                          mp4=not a.no_mp4)
     except (ValueError, FileNotFoundError) as err:
         ap.exit(2, f"error: {err}\n")
     if not a.quiet:
         print(f"wrote {len(w['frames'])} frames ({w['seconds_per_frame']:.2f} s per frame), "
-              f"GIFs: {', '.join(w['gif']) or '-'}; static: {', '.join(w['static']) or '-'}"
+              f"GIFs: {', '.join(w['gif']) or '-'}; MP4s: {', '.join(w['mp4']) or '-'}; "
+              f"static: {', '.join(w['static']) or '-'}"
               + (f"; STL: {w['stl']} ({w['stl_triangles']} triangles)" if "stl" in w else "")
               + (f"; VTK: {len(w['vtk'])} files" if w['vtk'] else ""), file=sys.stderr)
     return 0

@@ -40,7 +40,7 @@ def load_solution(folder, rate=200.0, magnification=1.0, q_static=None):
     folder = Path(folder)
     f = folder / render.SOLUTION_FILE
     if not f.is_file():
-        render.solution_from_timeseries(folder, rate)
+        render.solution_from_timeseries(folder, rate, writer="scenarios.view")
     sol = LoadSolutionFile(str(f), verbose=False)
     if sol["columnsExported"][0] != 21:
         raise ValueError(f"{f}: expected 21 ODE2 coordinates, found {sol['columnsExported'][0]}")

@@ -1,5 +1,6 @@
-"""Headless rendering, magnification, STL export, solution file and option checks (issue #6)."""
+"""Headless rendering, magnification, STL export, solution file and option checks."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -110,3 +111,91 @@ def test_render_folder_frames_and_gif(tmp_path):
     assert Image.open(w["gif"][0]).n_frames == 3
     from exudyn.utilities import LoadSolutionFile
     assert LoadSolutionFile(w["solution"], verbose=False)["columnsExported"][0] == 21
+
+
+def _ray_hits(origin, direction, tri):
+    """Möller-Trumbore: does the ray origin + s * direction (s > 0) cross any triangle (n, 3, 3)?"""
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    p = np.cross(direction, e2)
+    det = np.einsum("ij,ij->i", e1, p)
+    ok = np.abs(det) > 1e-12
+    inv = np.where(ok, 1.0 / np.where(ok, det, 1.0), 0.0)
+    s = origin - tri[:, 0]
+    u = np.einsum("ij,ij->i", s, p) * inv
+    qv = np.cross(s, e1)
+    v = (qv @ direction) * inv
+    dist = np.einsum("ij,ij->i", e2, qv) * inv
+    return ok & (u >= 0) & (v >= 0) & (u + v <= 1) & (dist > 1e-6)
+
+
+@pytest.mark.parametrize("camera", ["side", "iso"])
+def test_force_labels_not_hidden(scene, camera):
+    """No body lies between a force label and the viewer (a ray towards the camera hits nothing)."""
+    qs = scene.q_static
+    q = qs.copy()
+    q[scene.model.index("y1")] += 1e-4
+    q[scene.model.index("psi1")] += 1e-4            # the perturbed start, magnified x1000
+    scene.set_state(q, np.zeros(NDOF), 0.0, 1000.0)
+    labels = scene.label_points()
+    assert len(labels) == 3                          # two rollers and the rail under the right wheels
+    tri, _ = scene.graphics_triangles()
+    right, up, view = render.camera_rotation(camera).T
+    for at, text in labels:
+        # the text runs from its anchor to the right, about 0.15 m long and 0.03 m high
+        for a in np.linspace(0.0, 0.15, 6):
+            for b in (0.0, 0.03):
+                p = np.asarray(at) + a * right + b * up
+                hits = _ray_hits(p, view, tri)
+                assert not hits.any(), f"label {text} hidden in the {camera} view by {hits.sum()} triangles"
+
+
+def test_start_note_explains_the_perturbed_first_frame(scene):
+    qs = scene.q_static
+    assert render.start_note(scene, qs, 1000.0) == ""                 # equilibrium: nothing to say
+    q = qs.copy()
+    q[scene.model.index("y1")] += 1e-4
+    q[scene.model.index("psi1")] += 1e-4
+    text = render.start_note(scene, q, 1000.0)
+    assert "perturbation" in text and "y1 +0.1 mm" in text and "psi1 +0.1 mrad" in text
+    assert f"{np.degrees(0.1):.1f} deg" in text                       # x1000 of 0.1 mrad = 5.7 deg
+    assert "deg" not in render.start_note(scene, q, 10.0)             # 0.06 deg: nothing odd to explain
+    # the static yardstick printed on every picture: the equilibrium contact forces
+    n_static = [N for _, _, N, _ in scene._contact_forces(qs, np.zeros(NDOF))]
+    assert f"{min(n_static) / 1e3:.1f}" in scene.static_forces_text
+
+
+def _folder(tmp_path):
+    qs = BogieModel().static_equilibrium()
+    t = np.linspace(0, 0.1, 101)
+    q = qs + 1e-5 * np.sin(2 * np.pi * 10 * t)[:, None] * np.ones(NDOF)
+    np.savez(tmp_path / "timeseries.npz", t=t, q=q, qt=np.gradient(q, t, axis=0))
+    (tmp_path / "summary.json").write_text(json.dumps({"speed_kmh": 50, "load_t": 10, "rig": "two-roller"}))
+    return tmp_path
+
+
+def test_mp4_beside_gif_and_progress(tmp_path, capsys):
+    pytest.importorskip("imageio_ffmpeg", reason="the optional extra `video` (imageio-ffmpeg) is not installed")
+    import imageio_ffmpeg
+    folder = _folder(tmp_path)
+    w = render.render_folder(folder, magnification=500, cameras="side", interval=0.025, size=(241, 181),
+                             static=False)
+    err = capsys.readouterr().err
+    assert len(w["gif"]) == 1 and len(w["mp4"]) == 1
+    reader = imageio_ffmpeg.read_frames(w["mp4"][0])
+    meta = reader.__next__()
+    frames = list(reader)
+    assert len(frames) == 5 and tuple(meta["size"]) == (242, 182)     # odd size padded to even
+    assert "frame 5/5 (100 %)" in err and "left" in err
+
+
+def test_without_ffmpeg_one_line_note_and_gif(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(render, "mp4_writer_available", lambda: "MP4 not written: imageio-ffmpeg is "
+                        "not available (ImportError); pip install -e \".[video]\" adds it (the GIF is written)")
+    folder = _folder(tmp_path)
+    w = render.render_folder(folder, magnification=500, cameras="side", interval=0.05, size=SIZE,
+                             static=False, quiet=True)
+    err = capsys.readouterr().err
+    assert w["mp4"] == [] and len(w["gif"]) == 1 and Path(w["gif"][0]).is_file()
+    notes = [line for line in err.splitlines() if "MP4" in line]
+    assert len(notes) == 1 and "imageio-ffmpeg" in notes[0]
+    assert not list(Path(folder / "render").glob("*.mp4"))
