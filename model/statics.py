@@ -24,6 +24,7 @@ def _solver(model):
         s = exu.MainSolverStatic()
         settings = exu.SimulationSettings()
         settings.solution.file.write = False   # no solution/coordinatesSolution.txt in the cwd
+        settings.staticSolver.verboseMode = 0  # no solver banner on every command
         s.InitializeSolver(model.mbs, settings)
         model._static_solver = s
     return s

@@ -199,3 +199,10 @@ def test_without_ffmpeg_one_line_note_and_gif(tmp_path, capsys, monkeypatch):
     notes = [line for line in err.splitlines() if "MP4" in line]
     assert len(notes) == 1 and "imageio-ffmpeg" in notes[0]
     assert not list(Path(folder / "render").glob("*.mp4"))
+
+
+def test_static_solve_writes_no_solution_folder(tmp_path, monkeypatch):
+    """The static equilibrium (Exudyn's static solver) leaves nothing in the working directory."""
+    monkeypatch.chdir(tmp_path)
+    BogieModel().static_equilibrium()
+    assert list(tmp_path.iterdir()) == []
