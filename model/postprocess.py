@@ -52,12 +52,159 @@ def summarize_boxes(result, f_out):
 
 
 # ---------------------------------------------------------------------------------------------
+# What carries information in a run that starts from a perturbed equilibrium
+BOX_WORDS = {"ab1L": "front left", "ab1R": "front right", "ab2L": "rear left", "ab2R": "rear right"}
+RING_DROP = 1e-3        # the ringing window ends where |a| stays below this fraction of its peak
+FLOOR_RATIO = 1e-12     # PSD more than 120 dB below the transient's peak PSD: numerical floor
+PAPER_WINDOW_S = (0.30, 0.50)   # the paper's Fig. 14 zoom
+
+
+def box_label(key):
+    """'axle box 1L (front left)': the one name for an axle box in every figure."""
+    return f"axle box {key[2:]} ({BOX_WORDS[key]})"
+
+
+def ringing_window(t, acc, drop=RING_DROP, min_s=0.02):
+    """End time of the window in which the perturbed modes ring, or None for a sustained response.
+
+    The window runs from the start to the time after which max |a| over the four boxes stays
+    below `drop` times its peak (at least `min_s`). A response that has not decayed so by half of
+    the run is sustained (a limit cycle, a defect's excitation): None.
+    """
+    t = np.asarray(t, dtype=float)
+    a = np.max(np.abs(np.vstack([np.asarray(v, dtype=float) for v in acc.values()])), axis=0)
+    env = np.maximum.accumulate(a[::-1])[::-1]          # max |a| from t on
+    peak = env[0]
+    if not np.isfinite(peak) or peak <= 0:
+        return None
+    below = np.nonzero(env < drop * peak)[0]
+    if len(below) == 0 or t[below[0]] > 0.5 * t[-1]:
+        return None
+    return float(max(t[below[0]], min(min_s, t[-1])))
+
+
+def transient_psd(x, fs, nfft_factor=4):
+    """Periodogram of a decaying transient (rectangular window: the signal itself decays to ~0)."""
+    from scipy.signal import periodogram
+    n = len(x)
+    return periodogram(x, fs=fs, window="boxcar", nfft=nfft_factor * n, detrend="constant")
+
+
+def floor_level(peak_psd):
+    """PSD level of the numerical floor of a run whose transient peaks at peak_psd ((m/s^2)^2/Hz)."""
+    return FLOOR_RATIO * peak_psd
+
+
+def at_floor(p, level, f=None, fmin=20.0):
+    """True if the PSD (above fmin Hz) lies below the floor level everywhere: no information."""
+    p = np.asarray(p, dtype=float)
+    if f is not None:
+        p = p[np.asarray(f) >= fmin]
+    return bool(len(p) and np.max(p) < level)
+
+
+def information(result, spectra, fmin=20.0):
+    """Where a run's axle-box signals carry information (shared by Figs. 14/15 and summary.json).
+
+    Returns dict: ringing_window_s (end of the window where the perturbed modes ring, None if the
+    response is sustained), ring_spectra {box: (f, PSD)} of that window, floor_psd (the numerical
+    floor level: FLOOR_RATIO times the transient's peak PSD) and at_floor {box: bool}: True if the
+    post-transient PSD (spectra, above fmin Hz) lies below the floor everywhere.
+    """
+    t = result["t"]
+    fs = 1.0 / (t[1] - t[0]) if len(t) > 1 else 1.0
+    acc = box_accelerations(result)
+    t_ring = ringing_window(t, acc)
+    ring = {}
+    if t_ring is not None:
+        rw = t <= t_ring
+        ring = {k: transient_psd(acc[k][rw], fs) for k in acc}
+        peak = max(float(np.max(p)) for _, p in ring.values())
+    else:
+        peak = max(float(np.max(p)) for _, p in spectra.values())
+    level = floor_level(peak)
+    floor = {k: at_floor(p, level, f, fmin) if t_ring is not None else False
+             for k, (f, p) in spectra.items()}
+    return {"ringing_window_s": t_ring, "ring_spectra": ring, "floor_psd": level, "at_floor": floor}
+
+
+def spread_levels(xs, min_gap):
+    """Stagger levels (0, 1, 2, ...) for labels at positions xs so that labels on one level are at
+    least min_gap apart: a greedy first-fit in the order of xs. Returns the level of each x."""
+    order = np.argsort(xs)
+    last = []                # last x placed on each level
+    levels = np.zeros(len(xs), dtype=int)
+    for i in order:
+        for k, lx in enumerate(last):
+            if xs[i] - lx >= min_gap:
+                last[k] = xs[i]
+                levels[i] = k
+                break
+        else:
+            last.append(xs[i])
+            levels[i] = len(last) - 1
+    return levels
+
+
+def oscillatory_modes(modes, fmax):
+    """Damped natural frequencies (Hz) of the underdamped modes below fmax, duplicates merged."""
+    fd = sorted(f * np.sqrt(1.0 - z * z) for f, z, *_ in (modes or []) if 0 <= z < 1)
+    out = []
+    for f in fd:
+        if 0 < f <= fmax and (not out or f - out[-1] > 0.5):
+            out.append(f)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
 def _fig(plt, rows=1, cols=1, h=3.2):
     return plt.subplots(rows, cols, figsize=(10, h * rows), squeeze=False)
 
 
-def save_figures(result, spectra, outdir, title=""):
-    """Figures like the paper's 10-15 as PNG files in outdir; returns the file names."""
+TITLES = {
+    "fig10_wheelset1_roll_yaw": "Fig. 10: roll and yaw angle of the front wheelset (wheelset 1)",
+    "fig11_lateral_displacements": "Fig. 11: lateral displacements of the two wheelsets and the frame",
+    "fig12_frame_angles": "Fig. 12: roll, pitch and yaw angle of the bogie frame",
+    "fig13_axlebox_lateral": "Fig. 13: lateral displacements of the four axle boxes",
+    "fig14_axlebox_acceleration": "Fig. 14: vertical acceleration of the four axle boxes",
+    "fig15_axlebox_psd": "Fig. 15: power spectral density of the axle-box vertical accelerations",
+}
+
+
+def _mark_modes(ax, freqs, fmax):
+    """Dashed lines at the linearised model's frequencies, labelled in Hz on staggered rows."""
+    import matplotlib.transforms as mtransforms
+    tr = mtransforms.blended_transform_factory(ax.transData, ax.transAxes)
+    lv = spread_levels(np.asarray(freqs), 0.045 * fmax)
+    for f, k in zip(freqs, lv):
+        ax.axvline(f, color="0.55", lw=0.6, ls="--", zorder=0)
+        ax.text(f, 0.03 + 0.075 * k, f"{f:.0f}", transform=tr, fontsize=6.5, color="0.3",
+                ha="center", va="bottom", bbox=dict(fc="white", ec="none", pad=0.3, alpha=0.8))
+
+
+def _label_peaks(ax, f, p, count, fmax):
+    """The `count` strongest peaks of p labelled with their frequency, labels staggered."""
+    pk = psd_peaks(f, p, count, fmax)
+    if not pk:
+        return pk
+    lv = spread_levels(np.asarray(pk), 0.09 * fmax)
+    for fp, k in zip(pk, lv):
+        i = int(np.argmin(abs(f - fp)))
+        ax.annotate(f"{fp:.1f} Hz", (fp, p[i]), xytext=(4, 3 + 9 * k), textcoords="offset points",
+                    fontsize=7, arrowprops=dict(arrowstyle="-", lw=0.5, color="0.3"))
+    return pk
+
+
+def save_figures(result, spectra, outdir, title="", modes=None, perturbation=None, info=None):
+    """Figures like the paper's 10-15 as PNG files in outdir; returns the file names.
+
+    modes: the linearised model's modes (model.linearize.modes) to mark in Fig. 15;
+    perturbation: {coordinate: value} of the initial perturbation, for the figure notes.
+    Figs. 14 and 15 show where the information is: in a run that decays, the window in which the
+    perturbed modes ring (and, below, the decay and the post-transient spectrum at the numerical
+    floor, said so on the figure); in a sustained response, the paper's 0.30-0.50 s window and
+    the spectrum after the transient.
+    """
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -65,76 +212,156 @@ def save_figures(result, spectra, outdir, title=""):
     t, q = result["t"], result["q"]
     col = lambda n: q[:, STATE_NAMES.index(n)]  # noqa: E731
     files = []
+    fs = 1.0 / (t[1] - t[0]) if len(t) > 1 else 1.0
+    fmax = min(1000.0, 0.5 * fs)
 
-    def save(fig, name):
-        fig.suptitle(f"{name.split('_', 1)[1].replace('_', ' ')} {title}")
+    def save(fig, name, sub=""):
+        fig.suptitle(f"{TITLES[name]} {title}" + (f"\n{sub}" if sub else ""), fontsize=11)
         fig.tight_layout()
         fig.savefig(outdir / (name + ".png"), dpi=110)
         plt.close(fig)
         files.append(name + ".png")
 
-    # Fig 10: wheelset 1 roll and yaw, full run and zoom
+    pert = ", ".join(f"{k} = {v * 1e3:g} {'mrad' if k.startswith(('phi', 'psi', 'theta')) else 'mm'}"
+                     for k, v in (perturbation or {}).items())
+    start = f"response to the initial perturbation {pert} of the static equilibrium" if pert else \
+        "response from the initial state"
+    acc = box_accelerations(result)
+    info = info or information(result, spectra)
+    t_ring = info["ringing_window_s"]
+    # Fig 10: wheelset 1 roll and yaw, full run and zoom (the ringing window, or 50 ms of a sustained run)
     fig, ax = _fig(plt, 2, 2)
-    zoom = (t >= 0.3) & (t <= 0.35)
+    if t_ring is not None:
+        z0, z1, ztext = t[0], t_ring, f"zoom 0-{t_ring:.3f} s: the perturbed modes ring (as Fig. 14)"
+    else:
+        z0, z1 = (0.30, 0.35) if t[-1] >= 0.35 else (0.6 * t[-1], 0.7 * t[-1])
+        ztext = f"zoom {z0:.2f}-{z1:.2f} s of the sustained response"
+    zoom = (t >= z0) & (t <= z1)
     for r, (n, lab) in enumerate((("phi1", "roll"), ("psi1", "yaw"))):
-        ax[r, 0].plot(t, col(n), lw=0.6)
-        ax[r, 1].plot(t[zoom], col(n)[zoom], lw=0.8)
+        ax[r, 0].plot(t, 1e3 * col(n), lw=0.6)
+        if zoom.any():
+            ax[r, 1].plot(t[zoom], 1e3 * col(n)[zoom], lw=0.8)
         for c in (0, 1):
             ax[r, c].set_xlabel("time (s)")
-            ax[r, c].set_ylabel(f"wheelset 1 {lab} (rad)")
+            ax[r, c].set_ylabel(f"{lab} angle (mrad)")
             ax[r, c].grid(alpha=0.3)
-    ax[0, 1].set_title("zoom 0.30-0.35 s")
-    save(fig, "fig10_wheelset1_roll_yaw")
+    ax[0, 0].set_title("whole run")
+    ax[0, 1].set_title(ztext)
+    save(fig, "fig10_wheelset1_roll_yaw", start)
     # Fig 11: lateral (axial) displacements of the wheelsets and the frame
     fig, ax = _fig(plt, 1, 1, 4)
-    for n, lab in (("y1", "wheelset 1"), ("y2", "wheelset 2"), ("yF", "frame")):
+    for n, lab in (("y1", "front wheelset (1)"), ("y2", "rear wheelset (2)"), ("yF", "frame")):
         ax[0, 0].plot(t, 1e6 * col(n), lw=0.7, label=lab)
     ax[0, 0].set_xlabel("time (s)")
     ax[0, 0].set_ylabel("lateral displacement (µm)")
     ax[0, 0].legend()
     ax[0, 0].grid(alpha=0.3)
-    save(fig, "fig11_lateral_displacements")
+    save(fig, "fig11_lateral_displacements", start)
     # Fig 12: frame angles
     fig, ax = _fig(plt, 3, 1, 2.4)
     for r, (n, lab) in enumerate((("phiF", "roll"), ("thetaF", "pitch"), ("psiF", "yaw"))):
-        ax[r, 0].plot(t, col(n), lw=0.7)
-        ax[r, 0].set_ylabel(f"frame {lab} (rad)")
+        ax[r, 0].plot(t, 1e3 * col(n), lw=0.7)
+        ax[r, 0].set_ylabel(f"frame {lab} (mrad)")
         ax[r, 0].set_xlabel("time (s)")
         ax[r, 0].grid(alpha=0.3)
-    save(fig, "fig12_frame_angles")
+    save(fig, "fig12_frame_angles", start)
     # Fig 13: axle-box lateral displacements
     fig, ax = _fig(plt, 1, 1, 4)
     for b in ("1L", "1R", "2L", "2R"):
-        ax[0, 0].plot(t, 1e6 * col("y" + b), lw=0.7, label="ab" + b)
+        ax[0, 0].plot(t, 1e6 * col("y" + b), lw=0.7, label=box_label("ab" + b))
     ax[0, 0].set_xlabel("time (s)")
-    ax[0, 0].set_ylabel("axle-box lateral displacement (µm)")
+    ax[0, 0].set_ylabel("lateral displacement (µm)")
     ax[0, 0].legend()
     ax[0, 0].grid(alpha=0.3)
-    save(fig, "fig13_axlebox_lateral")
-    # Fig 14: axle-box vertical acceleration, 0.3-0.5 s
-    acc = box_accelerations(result)
-    fig, ax = _fig(plt, 2, 1, 3)
-    zoom = (t >= 0.3) & (t <= 0.5)
-    for r, keys in enumerate((("ab1L", "ab1R"), ("ab2L", "ab2R"))):
+    save(fig, "fig13_axlebox_lateral", start)
+
+    # Fig 14: axle-box vertical acceleration where it carries information
+    pairs = (("ab1L", "ab1R"), ("ab2L", "ab2R"))
+    if t_ring is not None:
+        w0, w1 = t[0], t_ring
+        why = (f"0-{t_ring:.3f} s: the perturbed modes ring until |a| stays below "
+               f"{RING_DROP:g} of its peak; bottom: the decay over the whole run")
+    else:
+        w0, w1 = PAPER_WINDOW_S if t[-1] >= PAPER_WINDOW_S[1] else (0.6 * t[-1], t[-1])
+        why = f"sustained response: {w0:.2f}-{w1:.2f} s (the paper's window); bottom: the whole run"
+    fig, ax = _fig(plt, 3, 1, 2.7)
+    win = (t >= w0) & (t <= w1)
+    for r, keys in enumerate(pairs):
         for k in keys:
-            ax[r, 0].plot(t[zoom], acc[k][zoom], lw=0.7, label=k)
+            ax[r, 0].plot(t[win], acc[k][win], lw=0.7, label=box_label(k))
         ax[r, 0].set_xlabel("time (s)")
-        ax[r, 0].set_ylabel("vertical acceleration (m/s²)")
-        ax[r, 0].legend()
+        ax[r, 0].set_ylabel("vertical acceleration (m/s²)", fontsize=8)
+        ax[r, 0].legend(fontsize=8, loc="upper right")
         ax[r, 0].grid(alpha=0.3)
-    save(fig, "fig14_axlebox_acceleration")
-    # Fig 15: PSD with peaks
-    fig, ax = _fig(plt, 2, 1, 3.2)
-    for r, keys in enumerate((("ab1L", "ab1R"), ("ab2L", "ab2R"))):
+    a_all = ax[2, 0]
+    for k in acc:
+        a_all.semilogy(t, np.abs(acc[k]) + 1e-300, lw=0.4, label=box_label(k))
+    a_all.axvspan(w0, w1, color="tab:green", alpha=0.12, label="window shown above")
+    if t_ring is not None and t[-1] >= PAPER_WINDOW_S[1]:
+        pw = (t >= PAPER_WINDOW_S[0]) & (t <= PAPER_WINDOW_S[1])
+        amax = max(float(np.max(np.abs(acc[k][pw]))) for k in acc)
+        a_all.axvspan(*PAPER_WINDOW_S, color="tab:grey", alpha=0.2,
+                      label=f"the paper's window 0.30-0.50 s: here max |a| = {amax:.1e} m/s²")
+    top = max(float(np.max(np.abs(acc[k]))) for k in acc)
+    low = min(float(np.min(np.abs(acc[k][t > 0.01 * t[-1]]) + 1e-300)) for k in acc)
+    a_all.set_ylim(max(low, 1e-14 * top, 1e-300), 30 * top)
+    a_all.set_xlabel("time (s)")
+    a_all.set_ylabel("|vertical acceleration| (m/s²)", fontsize=8)
+    a_all.legend(fontsize=7, loc="upper right", ncol=2)
+    a_all.grid(alpha=0.3)
+    save(fig, "fig14_axlebox_acceleration", why)
+
+    # Fig 15: PSD where it carries information, the linearised model's frequencies marked
+    freqs = oscillatory_modes(modes, fmax)
+    ring, level = info["ring_spectra"], info["floor_psd"]
+    rows = 3 if ring else 2
+    fig, ax = _fig(plt, rows, 1, 3.0)
+    src = ring if ring else spectra
+    for r, keys in enumerate(pairs):
+        a = ax[r, 0]
         for k in keys:
+            f, p = src[k]
+            sel = (f > 0) & (f <= fmax)
+            a.semilogy(f[sel], p[sel] + 1e-300, lw=0.8, label=box_label(k))
+        f, p = src[keys[0]]
+        pm = 0.5 * (src[keys[0]][1] + src[keys[1]][1])
+        _label_peaks(a, f, pm, 3, fmax)
+        sel = (f > 0) & (f <= fmax)
+        lo, hi = float(np.min(pm[sel]) + 1e-300), float(np.max(pm[sel]) + 1e-300)
+        a.set_ylim(lo / 30 ** 2, hi * 30)      # room for the labels below and above the curves
+        if freqs:
+            _mark_modes(a, freqs, fmax)
+        a.set_xlim(0, fmax)
+        a.set_xlabel("frequency (Hz)")
+        a.set_ylabel("PSD ((m/s²)²/Hz)", fontsize=8)
+        a.legend(fontsize=8, loc="upper right")
+        a.grid(alpha=0.3)
+    if ring:
+        a = ax[2, 0]
+        floor_all = all(info["at_floor"].values())
+        for k in acc:
             f, p = spectra[k]
-            sel = f <= 1000
-            ax[r, 0].semilogy(f[sel], p[sel] + 1e-300, lw=0.7, label=k)
-            for fp in psd_peaks(f, p, 2):
-                ax[r, 0].annotate(f"{fp:.1f} Hz", (fp, p[np.argmin(abs(f - fp))]), fontsize=7)
-        ax[r, 0].set_xlabel("frequency (Hz)")
-        ax[r, 0].set_ylabel("PSD ((m/s²)²/Hz)")
-        ax[r, 0].legend()
-        ax[r, 0].grid(alpha=0.3)
-    save(fig, "fig15_axlebox_psd")
+            sel = (f > 0) & (f <= fmax)
+            a.semilogy(f[sel], p[sel] + 1e-300, lw=0.6, label=box_label(k))
+        a.axhline(level, color="k", lw=0.8, ls=":")
+        t0 = transient_end(t[-1])
+        a.set_title(f"after the transient ({t0:g}-{t[-1]:g} s, the window of summary.json's RMS and "
+                    f"PSD peaks)", fontsize=9)
+        note = (f"dotted: {10 * np.log10(1 / FLOOR_RATIO):.0f} dB below the transient's peak PSD "
+                f"({level:.0e} (m/s²)²/Hz); below it: numerical floor (round-off, integration error)")
+        if floor_all:
+            note = "At the numerical floor above 20 Hz: no information left in this window.\n" + note
+        a.text(0.99, 0.95, note, transform=a.transAxes, ha="right", va="top", fontsize=7.5,
+               bbox=dict(fc="lightyellow", ec="0.6", pad=2))
+        a.set_xlim(0, fmax)
+        a.set_xlabel("frequency (Hz)")
+        a.set_ylabel("PSD ((m/s²)²/Hz)", fontsize=8)
+        a.legend(fontsize=7, loc="lower left", ncol=2)
+        a.grid(alpha=0.3)
+        sub = (f"top: the ringing window 0-{t_ring:.3f} s (periodogram); dashed: damped natural "
+               f"frequencies of the linearised model (Hz)")
+    else:
+        sub = (f"after the transient ({transient_end(t[-1]):g}-{t[-1]:g} s, Welch); dashed: damped "
+               f"natural frequencies of the linearised model (Hz)")
+    save(fig, "fig15_axlebox_psd", sub)
     return files

@@ -2,7 +2,10 @@
 
     python -m scenarios.nominal [--speed 50] [--load 10] [--duration 10] [--params FILE] [--out DIR]
 
-Writes timeseries.npz, summary.json and fig10..fig15 PNGs into --out (default results/nominal).
+Writes timeseries.npz, summary.json, fig10..fig15 PNGs, the Exudyn solution file solution.txt and
+static snapshots (static_<camera>.png, scene.stl) into --out (default results/nominal).
+summary.json: every quantity's unit is in its key's suffix or in its "units" table (see UNITS);
+psd_peaks_hz lists each box's PSD peaks strongest first.
 """
 from __future__ import annotations
 
@@ -14,10 +17,28 @@ from pathlib import Path
 
 import numpy as np
 
+# units of summary.json: keys without a unit suffix, and the entries of mixed-unit dicts
+UNITS = {
+    "dof": "1 (number of degrees of freedom)", "steps": "1", "rejected_steps": "1", "rhs_evaluations": "1",
+    "speed_kmh": "km/h", "load_t": "t (tonnes)", "duration_s": "s", "wall_time_s": "s",
+    "real_time_factor": "1 (wall time / simulated time)", "us_per_rhs_evaluation": "microseconds",
+    "masses_kg": "kg", "load_N": "N", "gravity_m_s2": "m/s^2", "contact_angle_deg": "degrees",
+    "static_normal_forces_N": "N", "static_wheel_loads_N": "N", "front_spin_rate_rad_s": "rad/s",
+    "rms_window_s": "s", "rms_acc_m_s2": "m/s^2", "psd_peaks_hz": "Hz",
+    "psd_peaks": "frequency_hz: Hz, psd_m2_s4_hz: (m/s^2)^2/Hz",
+    "atol": "m for displacements, rad for angles (absolute error tolerance per coordinate)",
+    "output_rate_hz": "Hz", "perturbation": "per coordinate, see static_state",
+    "static_state": {n: ("rad" if n.startswith(("phi", "psi", "theta")) else "m")
+                     for n in ("zF yF phiF thetaF psiF z1 y1 phi1 psi1 z2 y2 phi2 psi2 z1L y1L z1R y1R "
+                               "z2L y2L z2R y2R").split()},
+    "ringing_window_s": "s", "numerical_floor_psd_m2_s4_hz": "(m/s^2)^2/Hz",
+    "linearised_damped_frequencies_hz": "Hz",
+}
+
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
         atol=1e-8, f_out=5000.0, quiet=False):
-    from model.bogie import BogieModel, STATE_NAMES, NDOF
+    from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
     from model.parameters import load_parameters
     from model import postprocess as pp
     from model.statics import ode2_rhs
@@ -34,6 +55,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
 
     res = model.simulate(duration, atol=atol, f_out=f_out, progress=progress)
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
+    from model import linearize
+    modes = linearize.modes(*linearize.linearize(model, q_static))
+    info = pp.information(res, spectra)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     acc = pp.box_accelerations(res)
@@ -61,18 +85,32 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "front_spin_rate_rad_s": model.spin_rate[0],
         "rms_window_s": [t0, duration],
         "rms_acc_m_s2": rms, "psd_peaks_hz": peaks,
+        "psd_peaks_order": "strongest first (descending Welch PSD in the RMS window, below 1000 Hz)",
+        "psd_peaks": {k: [{"frequency_hz": f, "psd_m2_s4_hz": float(np.interp(f, *spectra[k])),
+                           "at_numerical_floor": bool(np.interp(f, *spectra[k]) < info["floor_psd"])}
+                          for f in peaks[k]] for k in peaks},
         "atol": atol, "output_rate_hz": f_out,
-        "perturbation": {"y1": 1e-4, "psi1": 1e-4},
+        "perturbation": dict(DEFAULT_PERTURBATION),
         "static_state": dict(zip(STATE_NAMES, map(float, q_static))),
         "parameters": p.source_file,
+        "ringing_window_s": info["ringing_window_s"],
+        "numerical_floor_psd_m2_s4_hz": info["floor_psd"],
+        "psd_at_numerical_floor": info["at_floor"],
+        "psd_at_numerical_floor_means": ("the box's PSD in the RMS window lies below "
+                                         "numerical_floor_psd_m2_s4_hz at every frequency above 20 Hz "
+                                         "(120 dB below the transient's peak PSD): no information there"),
+        "linearised_damped_frequencies_hz": pp.oscillatory_modes(modes, 1000.0),
+        "units": UNITS,
     }
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    files = pp.save_figures(res, spectra, outdir, f"({speed:g} km/h, {load:g} t)")
+    files = pp.save_figures(res, spectra, outdir, f"({speed:g} km/h, {load:g} t)", modes=modes,
+                            perturbation=DEFAULT_PERTURBATION, info=info)
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
     render.write_solution_file(outdir / "solution.txt", res["t"][::step], res["q"][::step],
                                res["qt"][::step], writer="scenarios.nominal")
+    files.append("solution.txt")
     try:
         files += [f.name for f in render.static_snapshot(render.Scene(model, q_static), outdir)]
     except Exception as err:  # pictures are a convenience: never lose a finished run over them
@@ -83,8 +121,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
               f"(real-time factor {st['real_time_factor']:.2f}), {st['steps']} steps, "
               f"{st['rhs_evaluations']} rhs evaluations", file=sys.stderr)
         for k in rms:
-            print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks {', '.join(f'{f:.1f}' for f in peaks[k])} Hz",
-                  file=sys.stderr)
+            print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks (strongest first) "
+                  f"{', '.join(f'{f:.1f}' for f in peaks[k])} Hz"
+                  + ("  [at the numerical floor]" if info["at_floor"][k] else ""), file=sys.stderr)
     return summary
 
 

@@ -23,7 +23,8 @@ Comparisons (tolerances in TOL, all written to DIR/crosscheck.json with "passed"
    spoils the next few output points, so the acceleration comparisons start at t = 1 ms.
 4. axle-box vertical accelerations: RMS within 1 %, Welch PSD peak frequency within 0.5 Hz.
 
-Exit status 0 if everything passed, 1 otherwise (the JSON is written in both cases).
+Exit status 0 if everything passed, 1 otherwise (the JSON is written in both cases). At the end a
+compact table of every measured difference beside its tolerance is printed (the README's figures).
 """
 from __future__ import annotations
 
@@ -183,21 +184,52 @@ def _plots(out, t, re, rr, names, coords, skip):
         unit, sc = ("mrad", 1e3) if n.startswith(("phi", "theta", "psi")) else ("mm", 1e3)
         ax.plot(t, re["q"][:, i] * sc, label="Exudyn", lw=1.2)
         ax.plot(t, rr["q"][:, i] * sc, "--", label="reference ODE", lw=1.0)
-        ax.set_ylabel(f"{n} [{unit}]")
-        ax.set_title(f"{n}: max diff / range = {coords[n]['rel']:.2e}", fontsize=9)
+        ax.set_ylabel(f"{n} ({unit})")
+        ax.set_title(f"{n}: max difference / range = {coords[n]['rel']:.2e}", fontsize=9)
         ax.legend(fontsize=8)
     for ax, n in zip(axs[:, 1], BOX_ACC):
         i = names.index(n)
         ax.plot(t[skip], re["qtt"][skip, i], label="Exudyn", lw=1.0)
         ax.plot(t[skip], rr["qtt"][skip, i], "--", label="reference ODE", lw=0.8)
-        ax.set_ylabel(f"d2 {n}/dt2 [m/s^2]")
+        ax.set_ylabel("vertical acceleration (m/s²)")
         ax.set_title(f"axle box {n[1:]} vertical acceleration", fontsize=9)
         ax.legend(fontsize=8)
     for ax in axs[-1]:
-        ax.set_xlabel("time t [s]")
+        ax.set_xlabel("time (s)")
+    fig.suptitle("Exudyn model against the independent reference ODE: the four worst coordinates "
+                 "and the axle-box accelerations")
     fig.tight_layout()
     fig.savefig(Path(out) / "crosscheck_overlay.png", dpi=110)
     plt.close(fig)
+
+
+def table(report):
+    """Compact text table: every measured difference, its tolerance and the verdict."""
+    rows = []
+    st, md = report.get("statics", {}), report.get("modes", {})
+    hist, spec = report.get("time_histories", {}), report.get("spectra", {})
+
+    def row(what, value, tol, unit=""):
+        if value is None:
+            return
+        rows.append((what, f"{value:.2g}{unit}", f"{tol:g}{unit}", "ok" if value <= tol else "FAIL"))
+    row("static coordinates, rel. diff", st.get("max_rel_diff_coordinates"), TOL["static_rel"])
+    row("static normal forces, rel. diff", st.get("max_rel_diff_normal_forces"), TOL["static_rel"])
+    row("free-rolling spin rate, rel. diff", st.get("spin_rate_rad_s", {}).get("rel_diff"), TOL["static_rel"])
+    n = md.get("n_modes", "?")
+    n = n[0] if isinstance(n, (list, tuple)) and len(set(n)) == 1 else n
+    row(f"{n} mode frequencies, rel. diff", md.get("max_freq_rel_diff"), TOL["freq_rel"])
+    row("mode damping ratios, abs. diff", md.get("max_zeta_abs_diff"), TOL["damping_abs"])
+    row("21 coordinates' histories, diff / range", hist.get("max_rel_coordinates"), TOL["history_rel_range"])
+    row("4 axle-box accelerations, diff / range", hist.get("max_rel_box_accelerations"), TOL["history_rel_range"])
+    row("axle-box acceleration RMS, rel. diff", spec.get("max_rms_rel_diff"), TOL["rms_rel"])
+    row("axle-box PSD peak frequencies, diff", spec.get("max_peak_diff_hz"), TOL["psd_peak_hz"], " Hz")
+    w = [max(len(r[k]) for r in rows + [("Exudyn model vs reference ODE", "measured", "tolerance", "")])
+         for k in range(4)]
+    head = ("Exudyn model vs reference ODE", "measured", "tolerance", "")
+    lines = [f"{head[0]:<{w[0]}}  {head[1]:>{w[1]}}  {head[2]:>{w[2]}}"]
+    lines += [f"{a:<{w[0]}}  {b:>{w[1]}}  {c:>{w[2]}}  {d}" for a, b, c, d in rows]
+    return "\n".join(lines)
 
 
 def run(duration=1.0, out="crosscheck_out", speed=50.0, load=10.0, params=None, atol=None,
@@ -246,6 +278,7 @@ def run(duration=1.0, out="crosscheck_out", speed=50.0, load=10.0, params=None, 
     report["passed"] = bool(passed)
     with open(out / "crosscheck.json", "w") as fh:
         json.dump(report, fh, indent=1, default=float)
+    print(f"\n{table(report)}\n({duration:g} s at {speed:g} km/h, {load:g} t)", flush=True)
     _log(f"{'PASSED' if passed else 'FAILED'}; report {out / 'crosscheck.json'}")
     return report
 
