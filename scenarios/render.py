@@ -31,13 +31,14 @@ from pathlib import Path
 import numpy as np
 
 CAMERAS = {
-    # name: direction from the target to the viewer (world axes), target point, zoom = visible
-    # height (m); the picture's up is +z (top view: up is +x... see camera_rotation)
+    # name: direction from the target to the viewer (world axes), target point (world axes, drawn at
+    # the picture's centre), zoom = half the visible height (m); the picture's up is +z (top view:
+    # see camera_rotation)
     "side": dict(view=(0.0, -1.0, 0.0), centre=(0.0, 0.0, 0.1), zoom=1.5,
                  text="side view of the cradle from the right (-y side), x forward to the right"),
     "front": dict(view=(1.0, 0.0, 0.0), centre=(0.0, 0.0, 0.0), zoom=1.5,
                   text="front view from +x: the front wheelset on its rollers, y (left) to the left"),
-    "iso": dict(view=(1.0, -1.2, 0.9), centre=(0.0, 0.0, -0.05), zoom=2.2,
+    "iso": dict(view=(1.0, -1.2, 0.9), centre=(0.05, 0.1, -0.2), zoom=1.9,
                 text="isometric view from front right above"),
     "top": dict(view=(0.0, 0.0, 1.0), centre=(0.0, 0.0, 0.0), zoom=3.0, text="top view, x to the right"),
     "cradle": dict(view=(0.0, -1.0, 0.0), centre=(0.84, 0.0, -0.3), zoom=0.8,
@@ -60,6 +61,21 @@ def camera_rotation(name):
     right /= np.linalg.norm(right)
     up = np.cross(back, right)
     return np.column_stack([right, up, back])
+
+
+def apply_camera(renderer, camera):
+    """Point Exudyn's renderer (OpenGL or raytracer) along `camera` at its world target point.
+
+    Exudyn's render state takes the centre point in the rotated (view) frame, so the world
+    target is rotated into it: centerPoint = R^T target (checked: the target lands at the
+    picture's centre)."""
+    cam = CAMERAS[camera]
+    R = camera_rotation(camera)
+    st = renderer.GetState()
+    st["modelRotation"] = R
+    st["centerPoint"] = list(R.T @ np.asarray(cam["centre"], dtype=float))
+    st["zoom"] = cam["zoom"]
+    renderer.SetState(st)
 
 
 def parse_cameras(text):
@@ -289,12 +305,7 @@ class Scene:
             SC.renderer.ZoomAll()
             SC.renderer.RedrawAndGetImage(useRaytracer=True)
             self._view_initialised = True
-        cam = CAMERAS[camera]
-        st = SC.renderer.GetState()
-        st["modelRotation"] = camera_rotation(camera)
-        st["centerPoint"] = list(cam["centre"])
-        st["zoom"] = cam["zoom"]
-        SC.renderer.SetState(st)
+        apply_camera(SC.renderer, camera)
 
     def image(self, camera="side", size=(800, 600), label=""):
         """Raytraced RGB image (h, w, 3) uint8 of the current visualization state, annotated."""

@@ -125,12 +125,7 @@ def start_renderer(SC, camera, size):
     vs.view0.window.renderWindowSize = [int(size[0]), int(size[1])]
     if not SC.renderer.Start():
         raise RuntimeError("Exudyn's renderer did not start (no OpenGL window)")
-    cam = render.CAMERAS[camera]
-    st = SC.renderer.GetState()
-    st["modelRotation"] = render.camera_rotation(camera)
-    st["centerPoint"] = list(cam["centre"])
-    st["zoom"] = cam["zoom"]
-    SC.renderer.SetState(st)
+    render.apply_camera(SC.renderer, camera)
     SC.renderer.DoIdleTasks(0)
 
 
@@ -171,6 +166,9 @@ def main(argv=None):
     vs.general.renderWindowString = (f"BOGLAB run {a.folder}: {model.speed_kmh:g} km/h, {model.load_t:g} t, "
                                      f"{model.rig}; displacements magnified x{a.magnification:g}")
     vs.general.showSolverTime = True
+    vs.general.showSolverInformation = True   # draws renderWindowString
+    vs.view0.window.showComputationInfo = True   # the window text (Scene switches it off for pictures)
+    vs.general.showComputationInfo = True
     print(f"replaying {sol['nRows']} rows, magnification x{a.magnification:g}"
           + (f", {a.frames} frames" if a.frames else ""), file=sys.stderr)
     try:

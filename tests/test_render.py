@@ -206,3 +206,11 @@ def test_static_solve_writes_no_solution_folder(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     BogieModel().static_equilibrium()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_camera_points_at_its_target(scene):
+    """The cradle camera's target (on the front right wheel, below its hub) is the picture's centre."""
+    qs = scene.q_static
+    img = scene.render(qs, np.zeros(NDOF), 0.0, "cradle", (320, 240), 1.0).astype(int)
+    c = img[110:130, 150:170].reshape(-1, 3).mean(axis=0)
+    assert c[2] - c[0] > 40, f"no wheel colour at the centre of the cradle view: mean RGB {c}"
