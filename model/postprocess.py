@@ -345,7 +345,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
             a.semilogy(f[sel], p[sel] + 1e-300, lw=0.6, label=box_label(k))
         a.axhline(level, color="k", lw=0.8, ls=":")
         t0 = transient_end(t[-1])
-        a.set_title(f"after the transient ({t0:g}-{t[-1]:g} s, the window of summary.json's RMS and "
+        a.set_title(f"after the transient ({t0:.3g}-{t[-1]:.3g} s, the window of summary.json's RMS and "
                     f"PSD peaks)", fontsize=9)
         note = (f"dotted: {10 * np.log10(1 / FLOOR_RATIO):.0f} dB below the transient's peak PSD "
                 f"({level:.0e} (m/s²)²/Hz); below it: numerical floor (round-off, integration error)")
@@ -361,7 +361,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
         sub = (f"top: the ringing window 0-{t_ring:.3f} s (periodogram); dashed: damped natural "
                f"frequencies of the linearised model (Hz)")
     else:
-        sub = (f"after the transient ({transient_end(t[-1]):g}-{t[-1]:g} s, Welch); dashed: damped "
+        sub = (f"after the transient ({transient_end(t[-1]):.3g}-{t[-1]:.3g} s, Welch); dashed: damped "
                f"natural frequencies of the linearised model (Hz)")
     save(fig, "fig15_axlebox_psd", sub)
     return files
