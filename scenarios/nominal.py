@@ -27,13 +27,16 @@ UNITS = {
     "rms_window_s": "s", "rms_acc_m_s2": "m/s^2", "psd_peaks_hz": "Hz",
     "psd_peaks": "frequency_hz: Hz, psd_m2_s4_hz: (m/s^2)^2/Hz",
     "atol": "m for displacements, rad for angles (absolute error tolerance per coordinate)",
-    "output_rate_hz": "Hz", "perturbation": "per coordinate, see static_state",
-    "static_state": {n: ("rad" if n.startswith(("phi", "psi", "theta")) else "m")
-                     for n in ("zF yF phiF thetaF psiF z1 y1 phi1 psi1 z2 y2 phi2 psi2 z1L y1L z1R y1R "
-                               "z2L y2L z2R y2R").split()},
+    "output_rate_hz": "Hz",
+    # "perturbation" and "static_state": per coordinate, filled in by coordinate_units()
     "ringing_window_s": "s", "numerical_floor_psd_m2_s4_hz": "(m/s^2)^2/Hz",
     "linearised_damped_frequencies_hz": "Hz",
 }
+
+
+def coordinate_units(names):
+    """Unit of each generalized coordinate: rad for the angles (phi, theta, psi), m otherwise."""
+    return {n: ("rad" if n.startswith(("phi", "psi", "theta")) else "m") for n in names}
 
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
@@ -100,7 +103,8 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
                                          "numerical_floor_psd_m2_s4_hz at every frequency above 20 Hz "
                                          "(120 dB below the transient's peak PSD): no information there"),
         "linearised_damped_frequencies_hz": pp.oscillatory_modes(modes, 1000.0),
-        "units": UNITS,
+        "units": dict(UNITS, static_state=coordinate_units(STATE_NAMES),
+                      perturbation=coordinate_units(DEFAULT_PERTURBATION)),
     }
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
     files = pp.save_figures(res, spectra, outdir, f"({speed:g} km/h, {load:g} t)", modes=modes,

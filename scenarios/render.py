@@ -63,15 +63,18 @@ def camera_rotation(name):
     return np.column_stack([right, up, back])
 
 
-def apply_camera(renderer, camera):
+def apply_camera(renderer, camera, size=None):
     """Point Exudyn's renderer (OpenGL or raytracer) along `camera` at its world target point.
 
     Exudyn's render state takes the centre point in the rotated (view) frame, so the world
     target is rotated into it: centerPoint = R^T target (checked: the target lands at the
-    picture's centre)."""
+    picture's centre). size (w, h): the raytracer's picture size (the render window setting
+    only counts at its first picture)."""
     cam = CAMERAS[camera]
     R = camera_rotation(camera)
     st = renderer.GetState()
+    if size is not None:
+        st["currentWindowSize"] = [int(size[0]), int(size[1])]
     st["modelRotation"] = R
     st["centerPoint"] = list(R.T @ np.asarray(cam["centre"], dtype=float))
     st["zoom"] = cam["zoom"]
@@ -305,7 +308,7 @@ class Scene:
             SC.renderer.ZoomAll()
             SC.renderer.RedrawAndGetImage(useRaytracer=True)
             self._view_initialised = True
-        apply_camera(SC.renderer, camera)
+        apply_camera(SC.renderer, camera, size)
 
     def image(self, camera="side", size=(800, 600), label=""):
         """Raytraced RGB image (h, w, 3) uint8 of the current visualization state, annotated."""

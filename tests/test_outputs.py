@@ -120,6 +120,7 @@ def test_summary_units_and_peak_order(nominal_run):
             continue
         assert k.endswith(suffixes) or k in s["units"], f"summary.json key {k!r} has no unit"
     assert set(s["units"]["static_state"]) == set(s["static_state"])
+    assert set(s["units"]["perturbation"]) == set(s["perturbation"])
     assert s["units"]["static_state"]["psi1"] == "rad" and s["units"]["static_state"]["z1L"] == "m"
     assert "strongest first" in s["psd_peaks_order"]
     # independent: Welch PSD of the stored accelerations over the RMS window, peaks by power

@@ -214,3 +214,10 @@ def test_camera_points_at_its_target(scene):
     img = scene.render(qs, np.zeros(NDOF), 0.0, "cradle", (320, 240), 1.0).astype(int)
     c = img[110:130, 150:170].reshape(-1, 3).mean(axis=0)
     assert c[2] - c[0] > 40, f"no wheel colour at the centre of the cradle view: mean RGB {c}"
+
+
+def test_picture_size_follows_each_request(scene):
+    qs = scene.q_static
+    a = scene.render(qs, np.zeros(NDOF), 0.0, "side", (200, 150), 1.0)
+    b = scene.render(qs, np.zeros(NDOF), 0.0, "side", (260, 170), 1.0)
+    assert a.shape[:2] == (150, 200) and b.shape[:2] == (170, 260)
