@@ -14,6 +14,9 @@ Starts from the static equilibrium plus the default perturbation (y1 = 0.1 mm, p
 and writes into --out: summary.json, timeseries.npz, the figures fig10..fig15 (PNG), the Exudyn
 solution file solution.txt and static snapshots of the model at equilibrium. A diverging run is
 reported with its time and state (exit code 3) and nothing is written.
+
+summary.json: every quantity's unit is in its key's suffix or in its "units" table (see UNITS);
+psd_peaks_hz lists each box's PSD peaks strongest first.
 """
 from __future__ import annotations
 
@@ -29,9 +32,33 @@ STARTS = ("equilibrium", "reference")
 DEFAULT_ATOL = {"converged": 1e-8, "paper": 1e-6}
 
 
+# units of summary.json: keys without a unit suffix, and the entries of mixed-unit dicts
+UNITS = {
+    "dof": "1 (number of degrees of freedom)", "steps": "1", "rejected_steps": "1", "rhs_evaluations": "1",
+    "speed_kmh": "km/h", "load_t": "t (tonnes)", "duration_s": "s", "wall_time_s": "s",
+    "real_time_factor": "1 (wall time / simulated time)", "us_per_rhs_evaluation": "microseconds",
+    "masses_kg": "kg", "load_N": "N", "gravity_m_s2": "m/s^2", "contact_angle_deg": "degrees",
+    "static_normal_forces_N": "N", "static_wheel_loads_N": "N", "front_spin_rate_rad_s": "rad/s",
+    "rms_window_s": "s", "rms_acc_m_s2": "m/s^2", "psd_peaks_hz": "Hz",
+    "psd_peaks": "frequency_hz: Hz, psd_m2_s4_hz: (m/s^2)^2/Hz",
+    "atol": "m for displacements, rad for angles (absolute error tolerance per coordinate)",
+    "output_rate_hz": "Hz",
+    # "perturbation" and "static_state": per coordinate, filled in by coordinate_units()
+    "ringing_window_s": "s", "numerical_floor_psd_m2_s4_hz": "(m/s^2)^2/Hz",
+    "linearised_damped_frequencies_hz": "Hz",
+    "rtol": "1 (relative error tolerance of the paper solver)", "median_step_s": "s",
+    "solver": "name of the time integration", "start": "name of the initial state",
+}
+
+
+def coordinate_units(names):
+    """Unit of each generalized coordinate: rad for the angles (phi, theta, psi), m otherwise."""
+    return {n: ("rad" if n.startswith(("phi", "psi", "theta")) else "m") for n in names}
+
+
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
         atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium"):
-    from model.bogie import BogieModel, STATE_NAMES, NDOF
+    from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
     from model.parameters import load_parameters
     from model import postprocess as pp
     from model.statics import ode2_rhs
@@ -58,6 +85,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
                          start=start, **kw)
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
+    from model import linearize
+    modes = linearize.modes(*linearize.linearize(model, q_static))
+    info = pp.information(res, spectra)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     acc = pp.box_accelerations(res)
@@ -90,23 +120,39 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "front_spin_rate_rad_s": model.spin_rate[0],
         "rms_window_s": [t0, duration],
         "rms_acc_m_s2": rms, "psd_peaks_hz": peaks,
+        "psd_peaks_order": "strongest first (descending Welch PSD in the RMS window, below 1000 Hz)",
+        "psd_peaks": {k: [{"frequency_hz": f, "psd_m2_s4_hz": float(np.interp(f, *spectra[k])),
+                           "at_numerical_floor": bool(np.interp(f, *spectra[k]) < info["floor_psd"])}
+                          for f in peaks[k]] for k in peaks},
         "solver": st.get("solver", "converged (Exudyn DOPRI5, step within the stability region)"),
         "rtol": rtol if solver == "paper" else None, "atol": atol, "start": start,
         "median_step_s": st.get("median_step_s"),
         "output_rate_hz": f_out,
-        "perturbation": {"y1": 1e-4, "psi1": 1e-4} if start == "equilibrium" else {},
+        "perturbation": dict(DEFAULT_PERTURBATION) if start == "equilibrium" else {},
         "static_state": dict(zip(STATE_NAMES, map(float, q_static))),
         "parameters": p.source_file,
+        "ringing_window_s": info["ringing_window_s"],
+        "numerical_floor_psd_m2_s4_hz": info["floor_psd"],
+        "psd_at_numerical_floor": info["at_floor"],
+        "psd_at_numerical_floor_means": ("the box's PSD in the RMS window lies below "
+                                         "numerical_floor_psd_m2_s4_hz at every frequency above 20 Hz "
+                                         "(120 dB below the transient's peak PSD): no information there"),
+        "linearised_damped_frequencies_hz": pp.oscillatory_modes(modes, 1000.0),
+        "units": dict(UNITS, static_state=coordinate_units(STATE_NAMES),
+                      perturbation=coordinate_units(DEFAULT_PERTURBATION)),
     }
     (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
     label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
              if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
-    files = pp.save_figures(res, spectra, outdir, label)
+    files = pp.save_figures(res, spectra, outdir, label, modes=modes,
+                            perturbation=DEFAULT_PERTURBATION if start == "equilibrium" else None,
+                            info=info)
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
     render.write_solution_file(outdir / "solution.txt", res["t"][::step], res["q"][::step],
-                               res["qt"][::step])
+                               res["qt"][::step], writer="scenarios.nominal")
+    files.append("solution.txt")
     try:
         files += [f.name for f in render.static_snapshot(render.Scene(model, q_static), outdir)]
     except Exception as err:  # pictures are a convenience: never lose a finished run over them
@@ -119,8 +165,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
               f"atol {atol:g}" + (f", rtol {rtol:g}" if solver == "paper" else "")
               + f", start {start}", file=sys.stderr)
         for k in rms:
-            print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks {', '.join(f'{f:.1f}' for f in peaks[k])} Hz",
-                  file=sys.stderr)
+            print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks (strongest first) "
+                  f"{', '.join(f'{f:.1f}' for f in peaks[k])} Hz"
+                  + ("  [at the numerical floor]" if info["at_floor"][k] else ""), file=sys.stderr)
     return summary
 
 
