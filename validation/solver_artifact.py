@@ -271,15 +271,42 @@ def speed_load(kind, params, speeds, loads, duration, log):
             except Exception as err:   # a diverged case is a result of the sweep, not a crash
                 m, status = {"rms_front_m_s2": math.nan, "rms_rear_m_s2": math.nan,
                              "error": str(err)[:200]}, "diverged"
+            edge = eigen_table(case, m["median_step_s"])[0] if status == "ok" else {}
             rows.append({"speed_kmh": float(v), "load_t": float(load), "status": status,
                          "rms_front": m["rms_front_m_s2"], "rms_rear": m["rms_rear_m_s2"],
                          "line_hz": m.get("line_hz"), "median_step_s": m.get("median_step_s"),
+                         "step_rate_hz": m.get("step_rate_hz"),
+                         "edge_is_real": bool(edge and edge["frequency_hz"] < 1.0),
+                         "edge_mode": edge.get("mode"),
                          "wheel_load_front_N": _wheel_load(case)})
             log(f"  {load:4.0f} t {v:5.0f} km/h: front RMS {m['rms_front_m_s2']:.2e} m/s^2, "
                 f"line {m.get('line_hz') or float('nan'):.1f} Hz ({status})")
     thr = thresholds(rows)
     law = threshold_law(thr, rows)
+    law["switch"] = switch_speeds(rows)
     return rows, thr, law
+
+
+def switch_speeds(rows):
+    """Per load, the first speed at which the eigenvalue on ode45's stability edge is no longer
+    a real (creep) eigenvalue, i.e. where the step-rate line gives way to another edge mode;
+    and the power law V_switch ~ Q^k through them (Q: front wheel load)."""
+    out, pts = {}, []
+    for load in sorted({r["load_t"] for r in rows}):
+        sel = sorted((r for r in rows if r["load_t"] == load and r["status"] == "ok"),
+                     key=lambda r: r["speed_kmh"])
+        v = None
+        for a, b in zip(sel, sel[1:]):
+            if a["edge_is_real"] and not b["edge_is_real"]:
+                v = b["speed_kmh"]
+                break
+        out[str(load)] = v
+        if v is not None:
+            pts.append((sel[0]["wheel_load_front_N"], v))
+    k = None
+    if len(pts) >= 2:
+        k = float(np.polyfit(np.log([p[0] for p in pts]), np.log([p[1] for p in pts]), 1)[0])
+    return {"speed_kmh_by_load_t": out, "exponent": k}
 
 
 def _wheel_load(case):
@@ -446,6 +473,8 @@ def _conclusions(study, speed_rows, sl):
     for name, (rows, thr, law) in sl.items():
         c[name]["thresholds_kmh"] = {str(t["load_t"]): t["threshold_front_kmh"] for t in thr}
         c[name]["threshold_exponent"] = law.get("exponent")
+        c[name]["switch_speeds_kmh"] = law.get("switch", {}).get("speed_kmh_by_load_t")
+        c[name]["switch_exponent"] = law.get("switch", {}).get("exponent")
     return c
 
 
@@ -543,7 +572,13 @@ def report(doc):
         for t in sl["thresholds"]:
             L.append(f"| {t['load_t']:g} | {t['threshold_front_kmh']} | {t['paper_threshold_kmh']} |")
         k = sl["law"].get("exponent")
-        L += ["", f"Law: V_thr ~ Q^{_f(k, '{:.2f}')} (creep coefficient scaling: Q^0.67).", ""]
+        sw = sl["law"].get("switch", {})
+        L += ["", f"Law: V_thr ~ Q^{_f(k, '{:.2f}')} (creep coefficient scaling: Q^0.67).", "",
+              "Speed at which the edge eigenvalue stops being the real creep eigenvalue (the "
+              "step-rate line gives way to another edge mode): "
+              + ", ".join(f"{v if v is not None else 'none'} km/h at {float(t):g} t"
+                          for t, v in sw.get("speed_kmh_by_load_t", {}).items())
+              + f"; V_switch ~ Q^{_f(sw.get('exponent'), '{:.2f}')}.", ""]
     L += ["## Conclusions (measured)", "", "```", json.dumps(doc["conclusions"], indent=1, default=str), "```", ""]
     return "\n".join(L)
 
