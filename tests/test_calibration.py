@@ -36,8 +36,9 @@ def test_calibrated_file_loads_and_marks_changes():
         else:
             lo, hi = BOUNDS[k]
         assert lo * (1 - 1e-9) <= cal.values[k] <= hi * (1 + 1e-9), (k, cal.values[k], lo, hi)
-    # values the calibration did not change keep their provenance
-    for k in set(cal.values) - set(changed):
+    # values the calibration did not change keep their provenance (parameters a file may omit,
+    # model.parameters.OPTIONAL, are not entries of either file)
+    for k in set(ecal) - set(changed):
         assert ecal[k]["source"] == eest[k]["source"], k
 
 
