@@ -310,3 +310,74 @@ class WheelsetContact:
         if self.kf > 0 and abs(u) > self.cf:
             e += 0.5 * self.kf * (abs(u) - self.cf) ** 2
         return e
+
+
+# ---------------------------------------------------------------------------------------------
+# the same force law with its constants packed into one array (the hot path of the Exudyn model:
+# a compiled call with four arrays instead of forty arguments costs a few microseconds less)
+
+_NSCAL = 15   # scalars after the 4-entry header: x_ws r0 e0 gamma Omega V mu cn v_eps kf cf mode nx ny klin
+
+
+def pack_constants(wc):
+    """All constants of WheelsetContact ``wc`` in one float array (layout read by `unpack_call`)."""
+    (x_ws, kind, sigma, alpha, centre, rm, rc, omega_s, kh, a1, b1, l1a, l2a, l3a, r0, e0, gamma,
+     Omega, V, mu, cn, v_eps, kf, cf, mode, nx, ny, klin) = wc._pre
+    vsx, harm_s, harm_w, flat, rough_th, rough_dr = wc._post
+    n = len(kind)
+    head = [n, harm_s.shape[1], harm_w.shape[1], len(rough_th)]
+    scal = [x_ws, r0, e0, gamma, Omega, V, mu, cn, v_eps, kf, cf, mode, nx, ny, klin]
+    parts = [np.asarray(head, float), np.asarray(scal, float), np.asarray(kind, float)]
+    parts += [np.ravel(np.asarray(a, float)) for a in (sigma, alpha, centre, rm, rc, omega_s, kh,
+                                                       a1, b1, l1a, l2a, l3a, vsx, harm_s,
+                                                       harm_w, flat, rough_th, rough_dr)]
+    return np.ascontiguousarray(np.concatenate(parts))
+
+
+@njit(cache=True)
+def unpack_call(q4, v4, t, P, out):
+    """`wheelset_forces` with the constants P of `pack_constants`; out = [force (3), moment (3),
+    records (n x NREC, row-major), flange force]. q4, v4 may be longer than 4 (first 4 used)."""
+    n, hs, hw, nr = int(P[0]), int(P[1]), int(P[2]), int(P[3])
+    o = 4
+    x_ws, r0, e0, gamma, Omega = P[o], P[o + 1], P[o + 2], P[o + 3], P[o + 4]
+    V, mu, cn, v_eps, kf, cf = P[o + 5], P[o + 6], P[o + 7], P[o + 8], P[o + 9], P[o + 10]
+    mode, nx, ny, klin = int(P[o + 11]), int(P[o + 12]), int(P[o + 13]), P[o + 14]
+    o += _NSCAL
+    kind = np.empty(n, np.int64)
+    for k in range(n):
+        kind[k] = int(P[o + k])
+    o += n
+    sigma = P[o:o + n]
+    o += n
+    alpha = P[o:o + n]
+    o += n
+    centre = P[o:o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    rm = P[o:o + n]
+    rc = P[o + n:o + 2 * n]
+    omega_s = P[o + 2 * n:o + 3 * n]
+    kh = P[o + 3 * n:o + 4 * n]
+    a1 = P[o + 4 * n:o + 5 * n]
+    b1 = P[o + 5 * n:o + 6 * n]
+    l1a = P[o + 6 * n:o + 7 * n]
+    l2a = P[o + 7 * n:o + 8 * n]
+    l3a = P[o + 8 * n:o + 9 * n]
+    vsx = P[o + 9 * n:o + 10 * n]
+    o += 10 * n
+    harm_s = P[o:o + n * hs * 3].reshape((n, hs, 3))
+    o += n * hs * 3
+    harm_w = P[o:o + n * hw * 3].reshape((n, hw, 3))
+    o += n * hw * 3
+    flat = P[o:o + 3 * n].reshape((n, 3))
+    o += 3 * n
+    rough_th = P[o:o + nr]
+    o += nr
+    rough_dr = P[o:o + n * nr].reshape((n, nr))
+    rec = out[6:6 + n * NREC].reshape((n, NREC))
+    ff = wheelset_forces(q4, v4, x_ws, kind, sigma, alpha, centre, rm, rc, omega_s, kh, a1, b1,
+                         l1a, l2a, l3a, r0, e0, gamma, Omega, V, mu, cn, v_eps, kf, cf, mode,
+                         nx, ny, klin, t, vsx, harm_s, harm_w, flat, rough_th, rough_dr,
+                         out[0:3], out[3:6], rec)
+    out[6 + n * NREC] = ff
+    return ff

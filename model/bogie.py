@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 import exudyn as exu  # the fast build is selected in model/__init__.py  # noqa: E402
-from exudyn.itemInterface import LoadForceVector  # noqa: E402
+from exudyn.itemInterface import LoadForceVector, ObjectGenericODE2  # noqa: E402
 
 from contact import geometry as geo  # noqa: E402
 from contact.wheelset import WheelsetContact  # noqa: E402
@@ -25,6 +25,7 @@ STATE_NAMES = ["zF", "yF", "phiF", "thetaF", "psiF", "z1", "y1", "phi1", "psi1",
 NDOF = 21
 BOXES = ("1L", "1R", "2L", "2R")
 RIGS = ("two-roller", "one-roller", "both-driven", "track")
+CONTACT_INTERFACES = ("generalized", "loads")
 DEFAULT_PERTURBATION = {"y1": 1e-4, "psi1": 1e-4}
 
 
@@ -46,18 +47,25 @@ class BogieModel:
     excitation = {"front": {...}, "rear": {...}}: surface irregularities of each wheelset's
     contacts (keys of `contact.wheelset.WheelsetContact.set_excitation`). The model starts in the reference configuration; call
     `static_equilibrium` before `simulate`.
+    contact_interface: how the contact forces enter the engine, ``"generalized"`` (one user
+    function returning the generalized forces, the default) or ``"loads"`` (four load user
+    functions on the wheelset centres, the earlier and slower interface; same forces), see
+    model/contact_loads.py.
     """
 
     def __init__(self, params: Parameters | None = None, speed_kmh: float = 50.0,
                  load_t: float = 10.0, rig: str = "two-roller", tangential_front: str = "fastsim",
                  tangential_rear: str = "coulomb", graphics: bool = True,
                  linear_contact_stiffness: tuple[float, float] | None = None,
-                 excitation: dict | None = None):
+                 excitation: dict | None = None, contact_interface: str = "generalized"):
         p = params if params is not None else load_parameters()
         check_operating_point(speed_kmh, load_t)
         if rig not in RIGS:
             raise ValueError(f"rig must be one of {', '.join(RIGS)}, got {rig!r}")
-        self.p, self.rig = p, rig
+        if contact_interface not in CONTACT_INTERFACES:
+            raise ValueError(f"contact_interface must be one of {', '.join(CONTACT_INTERFACES)}, "
+                             f"got {contact_interface!r}")
+        self.p, self.rig, self.contact_interface = p, rig, contact_interface
         self.klin = tuple(linear_contact_stiffness) if linear_contact_stiffness else (0.0, 0.0)
         self.connectors = []   # (object number, stiffness, offset) for energy bookkeeping
         self.load_markers = []
@@ -132,10 +140,18 @@ class BogieModel:
         self.contact_loads = ContactLoads(
             mbs, [(wc, ws.slice, p.wheelset_Iyy, om)
                   for wc, ws, om in zip(self.contacts, self.wheelsets, self.spin_rate)])
-        self.contact_loads.add_loads(self.ws_centre)
+        bodies_in_order = [self.frame, *self.wheelsets, *self.boxes.values()]
+        if contact_interface == "loads":
+            self.contact_loads.add_loads(self.ws_centre)
+            # the same massless object without forces: it carries the all-coordinate sensors
+            self.state_object = mbs.AddObject(ObjectGenericODE2(
+                nodeNumbers=[b.node for b in bodies_in_order], massMatrix=np.zeros((NDOF, NDOF))))
+        else:
+            self.state_object = self.contact_loads.add_generalized_force(
+                [b.node for b in bodies_in_order], NDOF)
         mbs.Assemble()
         assert mbs.systemData.ODE2Size() == NDOF
-        for body in [self.frame, *self.wheelsets, *self.boxes.values()]:
+        for body in bodies_in_order:
             assert mbs.GetNodeODE2Index(body.node) == body.index, body.name
         self.q0 = np.zeros(NDOF)
         self.qt0 = np.zeros(NDOF)
@@ -160,7 +176,7 @@ class BogieModel:
         self.contacts[i] = new
         old = self.contact_loads.wheelsets[i]
         self.contact_loads.wheelsets[i] = (new, old[1], old[2], spin_rate)
-        self.contact_loads.t = None
+        self.contact_loads.t = None   # invalidates the cache (the packed constants follow)
 
     @property
     def contact_angle_deg(self):

@@ -1,16 +1,28 @@
-"""Contact forces as Exudyn load user functions (MODEL.md sections 2 and 4).
+"""Contact forces injected into the Exudyn model by one user function (MODEL.md sections 2 and 4).
 
 All contacts of both wheelsets, and the front wheelset's gyroscopic moment, are computed once
-per right-hand-side evaluation and handed to the four loads (force and torque on each wheelset).
-DOPRI5 evaluates two stages at the same time with different states, so the cache is keyed on
-(t, q, q_t), not on t alone (engine notes).
+per right-hand-side evaluation. Two ways of handing them to the engine:
+
+``"generalized"`` (the default, `add_generalized_force`): an `ObjectGenericODE2` without mass
+    spans all 21 coordinates and its force user function returns the generalized contact forces
+    of the wheelset coordinates directly: one crossing into Python per evaluation, the engine
+    passes the stage state (q, q_t) as arguments, no cache and no state queries.
+``"loads"`` (the earlier interface, `add_loads`, kept for speed comparisons): a force and a torque
+    load on each wheelset centre marker (four user functions); the first one computes all
+    contacts, cached on (t, q, q_t) because DOPRI5 evaluates two stages at the same time with
+    different states (engine notes).
+
+Both give bitwise identical right-hand sides (tests/test_model.py).
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from exudyn.itemInterface import LoadForceVector, LoadTorqueVector
+from numba import njit
+from exudyn.itemInterface import LoadForceVector, LoadTorqueVector, ObjectGenericODE2
+
+from contact.wheelset import NREC, pack_constants, unpack_call
 
 
 def gyroscopic_moment(q4, v4, spin_inertia, spin_rate):
@@ -29,6 +41,41 @@ def _gyroscopic(q4, v4, spin_inertia, spin_rate):
     return (k * (w1 * e2 - w2 * e1), k * (w2 * e0 - w0 * e2), k * (w0 * e1 - w1 * e0))
 
 
+@njit(cache=True)
+def _wheelset_generalized(q, qt, t, P, out, j, spin_inertia, spin_rate, Q, FM):
+    """Contacts of one wheelset (constants P, see contact.wheelset.pack_constants) plus its
+    gyroscopic moment (`gyroscopic_moment`), projected on its tree coordinates j..j+3
+    (Pz, Py, Rx, Rz) of Q: Q = (F_z, F_y, M_x, M . Rx(phi) e_z). FM = (force, total moment,
+    flange force)."""
+    q4, v4 = q[j:j + 4], qt[j:j + 4]
+    unpack_call(q4, v4, t, P, out)
+    mx, my, mz = out[3], out[4], out[5]
+    if spin_rate != 0.0:
+        phi, psi, phit, psit = q4[2], q4[3], v4[2], v4[3]
+        sf, cf, sp, cp = math.sin(phi), math.cos(phi), math.sin(psi), math.cos(psi)
+        w0, w1, w2 = phit, -sf * psit, cf * psit
+        e0, e1, e2 = -sp, cf * cp, sf * cp
+        k = -spin_inertia * spin_rate
+        mx += k * (w1 * e2 - w2 * e1)
+        my += k * (w2 * e0 - w0 * e2)
+        mz += k * (w0 * e1 - w1 * e0)
+    FM[0], FM[1], FM[2], FM[3], FM[4], FM[5] = out[0], out[1], out[2], mx, my, mz
+    FM[6] = out[out.shape[0] - 1]
+    Q[j] = out[2]
+    Q[j + 1] = out[1]
+    Q[j + 2] = mx
+    Q[j + 3] = math.cos(q4[2]) * mz - math.sin(q4[2]) * my
+
+
+@njit(cache=True)
+def bogie_generalized_forces(q, qt, t, P0, out0, P1, out1, G, Q, FM):
+    """Generalized contact forces Q of both wheelsets in one compiled call per evaluation.
+    G = (first coordinate, spin inertia, spin rate) of wheelset 1, then of wheelset 2; FM (2 x 7)
+    receives each wheelset's force, total moment (global axes) and flange force."""
+    _wheelset_generalized(q, qt, t, P0, out0, int(G[0]), G[1], G[2], Q, FM[0])
+    _wheelset_generalized(q, qt, t, P1, out1, int(G[3]), G[4], G[5], Q, FM[1])
+
+
 class ContactLoads:
     """Evaluates both wheelsets' contacts for the current stage state, with a (t, q, q_t) cache.
 
@@ -43,12 +90,17 @@ class ContactLoads:
         self.t, self.q, self.qt = None, None, None
         self.out = [[[0.0] * 3, [0.0] * 3] for _ in wheelsets]   # Python lists handed to Exudyn
         self.evaluations = 0
-        self.flange = [0.0] * len(wheelsets)
+        self._FM = np.zeros((len(wheelsets), 7))   # force, moment, flange force per wheelset
 
     @property
     def f(self):
         """Force and moment on each wheelset of the last evaluation, array (n_wheelsets, 2, 3)."""
-        return np.array(self.out, dtype=float)
+        return self._FM[:, :6].reshape((-1, 2, 3)).copy()
+
+    @property
+    def flange(self):
+        """Flange force on each wheelset of the last evaluation (N, along e_y)."""
+        return self._FM[:, 6].tolist()
 
     @property
     def records(self):
@@ -65,9 +117,55 @@ class ContactLoads:
             if om != 0.0:
                 g = _gyroscopic(q4, v4, iy, om)
                 mo = [mo[0] + g[0], mo[1] + g[1], mo[2] + g[2]]
-            self.flange[i] = ff
             self.out[i] = [f.tolist(), mo]
+            self._FM[i, :3], self._FM[i, 3:6], self._FM[i, 6] = f, mo, ff
         self.evaluations += 1
+
+    def pack(self):
+        """(Re)build the packed constants of the compiled path from the current wheelset contact
+        objects; their f, m, rec arrays become views of the compiled call's output."""
+        assert len(self.wheelsets) == 2, "the compiled path handles two wheelsets"
+        self._packed = []
+        G = []
+        for wc, sl, iy, om in self.wheelsets:
+            n = wc.layout.n
+            out = np.zeros(7 + n * NREC)
+            wc.f, wc.m, wc.rec = out[0:3], out[3:6], out[6:6 + n * NREC].reshape((n, NREC))
+            self._packed += [pack_constants(wc), out]
+            G += [sl.start, iy, om]
+        self._G = np.array(G, dtype=float)
+        self._packed_for = [(ws[0], ws[0]._post) for ws in self.wheelsets]
+
+    def generalized(self, q, qt, t=0.0):
+        """Generalized contact forces on all coordinates for the state (q, q_t) (float arrays) at
+        time t, as an array: wheelset trees (Pz, Py, Rx, Rz) Q = (F_z, F_y, M_x, M . Rx(phi) e_z)
+        with M including the gyroscopic moment; zero elsewhere. Also updates `f`, `records` and
+        `flange` like `evaluate`."""
+        if [(ws[0], ws[0]._post) for ws in self.wheelsets] != self._packed_for:
+            self.pack()      # a wheelset contact was replaced (set_spin_rate) or re-excited
+        P0, out0, P1, out1 = self._packed
+        bogie_generalized_forces(q, qt, t, P0, out0, P1, out1, self._G, self.Qa, self._FM)
+        self.evaluations += 1
+        return self.Qa
+
+    def add_generalized_force(self, nodes, ndof):
+        """Add the massless `ObjectGenericODE2` over ``nodes`` (all ``ndof`` coordinates, in state
+        order) whose force user function returns `generalized`; returns its object number (a
+        `SensorBody` on it records all coordinates at once)."""
+        self.Qa = np.zeros(ndof)
+        self.pack()
+        gen = self.generalized
+
+        def uf(mbs, t, item, q, qt):
+            # the explicit solvers evaluate the first stage of a step at the state of the last
+            # stage of the previous one: same (t, q, q_t), same forces (t = None invalidates)
+            if t == self.t and q == self.q and qt == self.qt:
+                return self.Qa
+            self.t, self.q, self.qt = t, q, qt
+            return gen(np.array(q), np.array(qt), t)
+        return self.mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes),
+                                                    massMatrix=np.zeros((ndof, ndof)),
+                                                    forceUserFunction=uf))
 
     def _update(self, t):
         sd = self.mbs.systemData

@@ -3,12 +3,13 @@ resampling on a uniform grid, progress, divergence detection (MODEL.md section 6
 """
 from __future__ import annotations
 
+import gc
 import math
 import time
 
 import numpy as np
 import exudyn as exu
-from exudyn.itemInterface import SensorNode
+from exudyn.itemInterface import SensorBody
 from scipy.interpolate import CubicSpline
 
 from model.bogie import DEFAULT_PERTURBATION, STATE_NAMES
@@ -27,17 +28,36 @@ class DivergenceError(RuntimeError):
                          + ", ".join(f"{n}={v:.3g}" for n, v in zip(STATE_NAMES, self.q)))
 
 
-def settings(duration, atol, max_step, end_of_step_accelerations=False):
+# name: (Exudyn solver type, error control (adaptive step), stability margin |lambda|max h of the
+#        automatic step). Measured against a tight reference run (benchmarks/bench_integrators.py,
+#        README "Speed"); every scenario uses DOPRI5, the others are there for that comparison.
+INTEGRATORS = {
+    # edge 3.2 (about 3.3 on the imaginary axis); 2.4, 2.6 and 2.8 give the axle-box RMS of the
+    # reference (h = 3e-4 s, atol 1e-10) to 4-5 digits at 10 km/h 20 t, 50 km/h 10 t, 130 km/h 4 t
+    "DOPRI5": (exu.DynamicSolverType.DOPRI5, True, 2.6),
+    # classical Runge-Kutta at a fixed step: stable to 2.83, but the axle-box modes
+    # (-885 +- 3817i 1/s) are damped numerically near that edge: the axle-box RMS is 31 % low at
+    # 2.2, 4 % at 1.5, 0.3 % at 1.0, where it needs more evaluations than DOPRI5
+    "RK44": (exu.DynamicSolverType.RK44, False, 1.0),
+    # 6th order, 7 stages at a fixed step: unstable at 2.6
+    "RK67": (exu.DynamicSolverType.RK67, False, 1.5),
+}
+STABILITY_MARGIN = INTEGRATORS["DOPRI5"][2]
+
+
+def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive=True):
     s = exu.SimulationSettings()
     ti = s.timeIntegration
     ti.endTime = float(duration)
     ti.numberOfSteps = max(1, int(math.ceil(duration / max_step)))  # h_max = duration / numberOfSteps
-    ti.adaptiveStep = True
+    ti.adaptiveStep = adaptive
     ti.absoluteTolerance = float(atol)
     ti.relativeTolerance = 0.0
     ti.verboseMode = 0
     # DOPRI5 is FSAL: its 7th stage already gives the end-of-step accelerations (checked: identical
-    # stored accelerations with the flag on and off), so the extra evaluation is switched off
+    # stored accelerations with the flag on and off), so the extra evaluation is switched off.
+    # Fixed-step RK44 needs the flag for correct stored accelerations; the engine reuses that
+    # evaluation as the first stage of the next step (4 evaluations per step either way).
     ti.explicit.computeEndOfStepAccelerations = end_of_step_accelerations
     s.solution.file.write = False
     s.solution.sensors.writePeriod = 0.0
@@ -46,19 +66,23 @@ def settings(duration, atol, max_step, end_of_step_accelerations=False):
     return s
 
 
-STABILITY_MARGIN = 2.6   # |lambda| h; measured edge 3.2 (DOPRI5 reaches about 3.3 on the imaginary axis);
-#                          2.4, 2.6 and 2.8 give the axle-box RMS of a reference run (h = 3e-4 s,
-#                          atol 1e-10) to 4-5 digits at 10 km/h 20 t, 50 km/h 10 t, 130 km/h 4 t
-
-
-def stable_step(model, margin=STABILITY_MARGIN):
-    """Largest safe explicit step: margin / max |eigenvalue| of the linearised model (s)."""
+def max_eigenvalue(model):
+    """max |eigenvalue| (1/s) of the model linearised at its static equilibrium (cached)."""
+    cached = getattr(model, "_lambda_max", None)
+    if cached is not None and cached[0] is getattr(model, "q_static", None):
+        return cached[1]
     from model.linearize import linearize, eigenvalues
     q = getattr(model, "q_static", None)
     if q is None:
         q = model.static_equilibrium()
-    lam = eigenvalues(*linearize(model, q))
-    return float(margin / np.max(np.abs(lam)))
+    lam = float(np.max(np.abs(eigenvalues(*linearize(model, q)))))
+    model._lambda_max = (model.q_static, lam)
+    return lam
+
+
+def stable_step(model, margin=STABILITY_MARGIN):
+    """Largest safe explicit step: margin / max |eigenvalue| of the linearised model (s)."""
+    return float(margin / max_eigenvalue(model))
 
 
 def perturb(model, q, perturbation):
@@ -71,18 +95,22 @@ def perturb(model, q, perturbation):
 
 
 def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, progress=None,
-             initial_state=None, max_step="auto"):
+             initial_state=None, max_step="auto", integrator="DOPRI5"):
     """Integrate from the static equilibrium (plus perturbation) and return a result dict.
 
-    The adaptive step is limited to max_step (s). "auto" = STABILITY_MARGIN / |lambda|_max of the
-    model linearised at its static equilibrium: DOPRI5's error estimate does not notice the
-    stability edge of the stiff axle-box modes (measured: at h = 8e-4 s the axle-box RMS is 70 times
-    too large with no rise in rejected steps), so the step is capped inside the stability region.
+    integrator: a key of INTEGRATORS: "DOPRI5" (the default, adaptive with error control: wheel-flat
+    impacts and flange contact shorten its step) or a fixed-step method for comparisons.
+    max_step (s): the adaptive step limit for DOPRI5, the step for the fixed-step methods.
+    "auto" = margin / |lambda|_max of the model linearised at its static equilibrium (margin per
+    integrator in INTEGRATORS): DOPRI5's error estimate does not notice the stability edge of the
+    stiff axle-box modes (measured: at h = 8e-4 s the axle-box RMS is 70 times too large with no
+    rise in rejected steps), so the step is capped inside the stability region.
+    atol (absolute tolerance) applies to DOPRI5 only.
     The sensors store every step and the result is resampled by cubic splines on a uniform grid at
     f_out (Hz).
     Result: t (uniform grid at f_out), q, qt, qtt (n x 21), stats (steps, rejected_steps,
-    rhs_evaluations, wall_time_s, real_time_factor). Raises DivergenceError, never returns a
-    non-finite result.
+    max_step_s, rhs_evaluations, wall_time_s, real_time_factor, us_per_rhs, integrator), q0,
+    qt0. Raises DivergenceError, never returns a non-finite result.
     """
     if not (duration > 0 and math.isfinite(duration)):
         raise ValueError(f"duration must be > 0 s, got {duration!r}")
@@ -90,12 +118,10 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
         raise ValueError(f"atol must be > 0, got {atol!r}")
     if not f_out >= 100:
         raise ValueError(f"f_out must be >= 100 Hz, got {f_out!r}")
-    mbs = model.mbs
-    if max_step == "auto":
-        max_step = stable_step(model)
-    if not (isinstance(max_step, (int, float)) and max_step > 0):
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    if not (max_step == "auto" or (isinstance(max_step, (int, float)) and max_step > 0)):
         raise ValueError(f"max_step must be 'auto' or > 0 s, got {max_step!r}")
-    model.max_step_used = float(max_step)
     if initial_state is None:
         if not hasattr(model, "q_static"):
             model.static_equilibrium()
@@ -103,25 +129,30 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
         qt0 = np.zeros_like(q0)
     else:
         q0, qt0 = (np.asarray(v, dtype=float) for v in initial_state)
-    model.set_state(q0, qt0)
-    sensors = {}
-    for body in [model.frame, *model.wheelsets, *model.boxes.values()]:
-        for kind, ovt in (("q", exu.OutputVariableType.Coordinates),
-                          ("qt", exu.OutputVariableType.Coordinates_t),
-                          ("qtt", exu.OutputVariableType.Coordinates_tt)):
-            sensors[(body.name, kind)] = (body, mbs.AddSensor(SensorNode(
-                nodeNumber=body.node, storeInternal=True, outputVariableType=ovt,
-                writeToFile=False)))
+    name = integrator
+    mbs = model.mbs
+    solver_type, adaptive, margin = INTEGRATORS[name]
+    if max_step == "auto":
+        max_step = stable_step(model, margin)
+    model.max_step_used = float(max_step)
+    sensors = getattr(model, "_state_sensors", None)
+    if sensors is None:   # three sensors on the all-coordinate object, added once per model
+        sensors = model._state_sensors = {
+            kind: mbs.AddSensor(SensorBody(bodyNumber=model.state_object, storeInternal=True,
+                                           outputVariableType=ovt, writeToFile=False))
+            for kind, ovt in (("q", exu.OutputVariableType.Coordinates),
+                              ("qt", exu.OutputVariableType.Coordinates_t),
+                              ("qtt", exu.OutputVariableType.Coordinates_tt))}
     state = {"next": 0.0, "wall0": time.perf_counter(), "bad": None}
     step_report = max(duration / 10.0, 1e-9)
+    limit = LIMITS["translation"]
 
     def post_step(mbs_, t):
         q = mbs_.systemData.GetODE2Coordinates()
-        if not np.all(np.isfinite(q)):
-            state["bad"] = (t, q, "non-finite coordinates")
-            return False
-        if np.max(np.abs(q)) > LIMITS["translation"]:
-            state["bad"] = (t, q, f"a coordinate exceeds {LIMITS['translation']} (m or rad)")
+        qmax = np.max(np.abs(q))                      # nan if any coordinate is nan
+        if not qmax <= limit:
+            state["bad"] = (t, q, "non-finite coordinates" if not np.isfinite(qmax)
+                            else f"a coordinate exceeds {limit} (m or rad)")
             return False
         if progress is not None and t >= state["next"]:
             progress(t, duration, time.perf_counter() - state["wall0"])
@@ -131,14 +162,20 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     mbs.SetPostStepUserFunction(post_step)
     mbs.Assemble()
     model.set_state(q0, qt0)
-    s = settings(duration, atol, min(max_step, duration))
+    s = settings(duration, atol, min(max_step, duration), end_of_step_accelerations=not adaptive,
+                 adaptive=adaptive)
     model.contact_loads.evaluations = 0
+    gc_was_on = gc.isenabled()
+    gc.disable()          # the run allocates no cycles; the collector only costs time
     wall0 = time.perf_counter()
     try:
-        exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.DOPRI5)
+        exu.SolveDynamic(mbs, s, solverType=solver_type)
     except Exception as err:  # the engine reports step-size collapse etc. as an exception
         q = mbs.systemData.GetODE2Coordinates()
         raise DivergenceError(mbs.systemData.GetTime(), q, f"solver failed ({err})") from err
+    finally:
+        if gc_was_on:
+            gc.enable()
     wall = time.perf_counter() - wall0
     if state["bad"] is not None:
         raise DivergenceError(*state["bad"])
@@ -147,23 +184,19 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     t_end = mbs.systemData.GetTime()
     if t_end < duration * (1 - 1e-9):
         raise DivergenceError(t_end, mbs.systemData.GetODE2Coordinates(), "solver stopped early")
-    raw = {}
-    for (name, kind), (body, sn) in sensors.items():
-        raw.setdefault(kind, {})[name] = (body, mbs.GetSensorStoredData(sn))
     tgrid = np.arange(int(round(duration * f_out)) + 1) / f_out
     out = {}
-    for kind in ("q", "qt", "qtt"):
-        arr = np.empty((len(tgrid), 21))
-        for name, (body, data) in raw[kind].items():
-            t, v = data[:, 0], data[:, 1:]
-            keep = np.concatenate(([True], np.diff(t) > 0))
-            arr[:, body.slice] = CubicSpline(t[keep], v[keep], axis=0)(tgrid)
+    for kind, sn in sensors.items():
+        data = mbs.GetSensorStoredData(sn)
+        t, v = data[:, 0], data[:, 1:]
+        keep = np.concatenate(([True], np.diff(t) > 0))
+        arr = CubicSpline(t[keep], v[keep], axis=0)(tgrid)
         if not np.all(np.isfinite(arr)):
             raise DivergenceError(t_end, mbs.systemData.GetODE2Coordinates(), f"non-finite {kind}")
         out[kind] = arr
     mbs.SetPostStepUserFunction(0)
+    n = int(model.contact_loads.evaluations)
     stats = {"steps": steps, "rejected_steps": rejected, "max_step_s": model.max_step_used,
-             "rhs_evaluations": int(model.contact_loads.evaluations),
-             "wall_time_s": wall, "real_time_factor": duration / wall,
-             "us_per_rhs": 1e6 * wall / max(1, model.contact_loads.evaluations)}
+             "rhs_evaluations": n, "wall_time_s": wall, "real_time_factor": duration / wall,
+             "us_per_rhs": 1e6 * wall / max(1, n), "integrator": name}
     return {"t": tgrid, **out, "stats": stats, "q0": q0, "qt0": qt0}

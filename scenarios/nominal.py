@@ -21,18 +21,32 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     from model.parameters import load_parameters
     from model import postprocess as pp
     from model.statics import ode2_rhs
+    from model.solver import max_eigenvalue
+
+    clock = {"t": time.perf_counter()}
+    timing = {}   # wall time of each phase (s), reported in summary.json
+
+    def lap(name):
+        now = time.perf_counter()
+        timing[name] = now - clock["t"]
+        clock["t"] = now
 
     p = load_parameters(params)
     model = BogieModel(p, speed_kmh=speed, load_t=load, rig=rig)
+    lap("build_model")
     q_static = model.static_equilibrium()
     ode2_rhs(model, q_static, np.zeros_like(q_static))
     front, rear = (r.copy() for r in model.contact_loads.records)
+    lap("static_equilibrium")
+    max_eigenvalue(model)      # linearised model for the automatic stable step (cached)
+    lap("linearisation_step_cap")
 
     def progress(t, d, wall):
         if not quiet:
             print(f"  t = {t:6.2f} / {d:g} s   wall {wall:6.1f} s", file=sys.stderr, flush=True)
 
     res = model.simulate(duration, atol=atol, f_out=f_out, progress=progress)
+    lap("integration")
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -66,22 +80,29 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "static_state": dict(zip(STATE_NAMES, map(float, q_static))),
         "parameters": p.source_file,
     }
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
+    lap("postprocess_and_timeseries")
     files = pp.save_figures(res, spectra, outdir, f"({speed:g} km/h, {load:g} t)")
+    lap("figures")
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
     render.write_solution_file(outdir / "solution.txt", res["t"][::step], res["q"][::step],
                                res["qt"][::step])
+    lap("solution_file")
     try:
         files += [f.name for f in render.static_snapshot(render.Scene(model, q_static), outdir)]
     except Exception as err:  # pictures are a convenience: never lose a finished run over them
         print(f"warning: static snapshot failed: {err}", file=sys.stderr)
+    lap("static_snapshot")
+    summary["timing_s"] = timing
+    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
     if not quiet:
         print(f"wrote {outdir}/summary.json, timeseries.npz, {', '.join(files)}", file=sys.stderr)
         print(f"{duration:g} s simulated in {st['wall_time_s']:.1f} s wall "
               f"(real-time factor {st['real_time_factor']:.2f}), {st['steps']} steps, "
               f"{st['rhs_evaluations']} rhs evaluations", file=sys.stderr)
+        print("  wall time per phase: " + ", ".join(f"{k} {v:.2f} s" for k, v in timing.items()),
+              file=sys.stderr)
         for k in rms:
             print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks {', '.join(f'{f:.1f}' for f in peaks[k])} Hz",
                   file=sys.stderr)

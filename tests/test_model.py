@@ -204,16 +204,28 @@ def test_nominal_summary_statics(tmp_path):
         assert set(data[k]) == {"ab1L", "ab1R", "ab2L", "ab2R"}
 
 
-def test_load_cache_shortcut_is_bitwise_identical(monkeypatch):
-    """Only the first contact load checks the full (t, q, q_t) key; the result must equal the
-    run in which every load checks it."""
+def test_contact_interfaces_and_load_cache_are_bitwise_identical(monkeypatch):
+    """The four load callbacks (only the first checks the full (t, q, q_t) key, or every one does)
+    and the single generalized-force user function (compiled, packed constants) must give the
+    same run to the last bit: same forces, same steps, same evaluations."""
     from model.contact_loads import ContactLoads
     runs = []
-    for full in (False, True):
+    for iface, full in (("loads", False), ("loads", True), ("generalized", False)):
         monkeypatch.setattr(ContactLoads, "full_key_check", full)
-        m = BogieModel(P, graphics=False)
+        m = BogieModel(P, graphics=False, contact_interface=iface)
         m.static_equilibrium()
         runs.append(m.simulate(0.05))
-    assert np.array_equal(runs[0]["q"], runs[1]["q"])
-    assert np.array_equal(runs[0]["qtt"], runs[1]["qtt"])
-    assert runs[0]["stats"]["rhs_evaluations"] == runs[1]["stats"]["rhs_evaluations"]
+    for r in runs[1:]:
+        assert np.array_equal(runs[0]["q"], r["q"])
+        assert np.array_equal(runs[0]["qtt"], r["qtt"])
+        assert runs[0]["stats"]["rhs_evaluations"] == r["stats"]["rhs_evaluations"]
+        assert runs[0]["stats"]["steps"] == r["stats"]["steps"]
+
+
+def test_bad_contact_interface_and_integrator():
+    with pytest.raises(ValueError, match="contact_interface"):
+        BogieModel(P, graphics=False, contact_interface="callbacks")
+    m = BogieModel(P, graphics=False)
+    m.static_equilibrium()
+    with pytest.raises(ValueError, match="integrator"):
+        m.simulate(0.01, integrator="Euler")
