@@ -1,50 +1,279 @@
-"""Speed of the Exudyn model: wall time, steps, rhs evaluations, µs per evaluation split into
-engine (Exudyn: trees, connectors, integrator, callbacks) and contact (all contacts of both
-wheelsets, compiled), for the nominal case.
+"""Speed of the Exudyn model: where one right-hand-side evaluation's time goes, and before/after.
 
-    python -m benchmarks.bench_model [--duration 10] [--speed 50] [--load 10] [--atol 1e-9]
+    python -m benchmarks.bench_model [--steps 1500] [--repeats 3]          profile table
+    python -m benchmarks.bench_model --compare [--duration 2] [--repeats 3] [--main /work/main]
+    python -m benchmarks.bench_model --nominal [--duration 10]             one nominal run
+
+Profile (default): items are switched off one at a time (the first variant adds the earlier
+per-step divergence watch to the model as simulated). Each variant is a fresh model of the
+nominal case (50 km/h, 10 t) started at its static equilibrium and integrated for --steps fixed
+RK44 steps (4 evaluations per step whatever the dynamics, so every variant makes the same number
+of evaluations) at h = 1 / |lambda|max; the CPU time of the run (time.process_time, less
+sensitive than wall time to the other processes on a shared machine) is divided by the
+evaluations. Variants run interleaved --repeats times; the table gives the median and the
+spread (min-max). An item's cost is the difference between the variant with it and without it.
+The trees are timed alone in small systems (one tree of each kind), and the empty system gives
+the integrator's own cost.
+
+Compare: the nominal case through `model.solver.simulate` (DOPRI5, automatic stable step) for
+--duration s, in fresh processes, alternating: "before" = the landed tree --main (if given and
+present), "loads" = this tree with the earlier four load callbacks, "after" = this tree. Wall and
+CPU time of the integration, evaluations, us per evaluation, real-time factor; median and spread.
 """
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
 import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+# ---------------------------------------------------------------------------------------------
+# profile: switching items off one at a time
+
+VARIANTS = [
+    ("with_post_step", "the model plus the earlier per-step divergence watch"),
+    ("full", "- post-step function (the earlier divergence watch; now in the contact function)"),
+    ("no_sensors", "- the 3 sensors (store every step)"),
+    ("no_kernel", "- contact kernel (the user function returns zero forces)"),
+    ("no_user_function", "- the contact user function (no crossing into Python)"),
+    ("no_primary", "- 4 primary spring-dampers (frame seat - axle box)"),
+    ("no_bearing", "- 4 bearing spring-dampers (journal - axle box)"),
+    ("no_longitudinal", "- 4 longitudinal spring-dampers (frame - journal)"),
+]
+
+
+def _variant_model(name, ref):
+    """Fresh model for profile variant `name` (items before it in VARIANTS switched off too)."""
+    from model.bogie import BogieModel
+    from model import solver
+    import exudyn as exu
+    from exudyn.itemInterface import SensorBody
+    m = BogieModel(graphics=False)
+    m.set_spin_rate(0, ref.spin_rate[0])
+    m.q_static = ref.q_static
+    mbs = m.mbs
+    level = [v[0] for v in VARIANTS].index(name)
+    if level < 2:
+        for ovt in (exu.OutputVariableType.Coordinates, exu.OutputVariableType.Coordinates_t,
+                    exu.OutputVariableType.Coordinates_tt):
+            mbs.AddSensor(SensorBody(bodyNumber=m.state_object, storeInternal=True,
+                                     outputVariableType=ovt, writeToFile=False))
+    if level < 1:
+        import numpy as np
+        limit = solver.LIMITS["translation"]
+
+        def post_step(mbs_, t):
+            return bool(np.max(np.abs(mbs_.systemData.GetODE2Coordinates())) <= limit)
+        mbs.SetPostStepUserFunction(post_step)
+    if level >= 3:
+        import numpy as np
+        zero = np.zeros(21)
+        uf = (lambda mbs_, t, item, q, qt: zero) if level == 3 else 0
+        mbs.ModifyObject(m.state_object, {"forceUserFunction": uf})
+    kinds = {5: "primary", 6: "bearing", 7: "longitudinal"}
+    for lv, kind in kinds.items():
+        if level >= lv:
+            for j, (obj, k, o) in enumerate(m.connectors):
+                if ("primary", "bearing", "longitudinal")[j % 3] == kind:
+                    mbs.ModifyObject(obj, {"activeConnector": False})
+    mbs.Assemble()
+    m.set_state(ref.q_static, [0.0] * 21)
+    return m
+
+
+def _tree_system(kind):
+    """A system with one kinematic tree of the given kind (or none: 'empty')."""
+    import exudyn as exu
+    from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
+    import numpy as np
+    from model import bodies
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    if kind == "empty":      # one unit mass on one coordinate: the integrator's own work
+        n = mbs.AddNode(NodeGenericODE2(referenceCoordinates=[0.0], initialCoordinates=[0.0],
+                                        initialCoordinates_t=[0.0], numberOfODE2Coordinates=1))
+        mbs.AddObject(ObjectGenericODE2(nodeNumbers=[n], massMatrix=np.eye(1)))
+    else:
+        joints = {"frame": bodies.FRAME_JOINTS, "wheelset": bodies.WHEELSET_JOINTS,
+                  "box": bodies.BOX_JOINTS}[kind]
+        bodies.Body(mbs, kind, joints, (0.0, 0.0, 0.0), 100.0, (10.0, 20.0, 30.0), 9.81)
+    mbs.Assemble()
+    return SC, mbs
+
+
+def _rk44_cpu_per_eval(mbs, steps, h):
+    import exudyn as exu
+    s = exu.SimulationSettings()
+    ti = s.timeIntegration
+    ti.endTime, ti.numberOfSteps, ti.adaptiveStep, ti.verboseMode = steps * h, steps, False, 0
+    ti.explicit.computeEndOfStepAccelerations = False     # exactly 4 evaluations per step
+    s.solution.file.write = False
+    s.solution.sensors.writePeriod = 0.0
+    t0 = time.process_time()
+    exu.SolveDynamic(mbs, s, solverType=exu.DynamicSolverType.RK44)
+    return 1e6 * (time.process_time() - t0) / (4 * steps)
+
+
+def _spread(v):
+    return statistics.median(v), min(v), max(v)
+
+
+def profile(steps=1500, repeats=3):
+    from model.bogie import BogieModel
+    from model import solver
+    ref = BogieModel(graphics=False)
+    ref.static_equilibrium()
+    lam = solver.max_eigenvalue(ref)
+    h = 1.0 / lam
+    evals_per_step = 7.0   # DOPRI5 in the engine: 7 right-hand sides per step (one repeats a state)
+    print(f"profile of one right-hand-side evaluation, nominal case 50 km/h 10 t; fixed RK44, "
+          f"{steps} steps of {h:.3g} s ({4 * steps} evaluations) per variant, CPU time, "
+          f"{repeats} interleaved repeats")
+    res = {v[0]: [] for v in VARIANTS}
+    trees = {k: [] for k in ("empty", "frame", "wheelset", "box")}
+    for _ in range(repeats):
+        for name, _d in VARIANTS:
+            m = _variant_model(name, ref)
+            res[name].append(_rk44_cpu_per_eval(m.mbs, steps, h))
+        for kind in trees:
+            SC, mbs = _tree_system(kind)
+            trees[kind].append(_rk44_cpu_per_eval(mbs, 4 * steps, h))
+    med = {k: _spread(v) for k, v in res.items()}
+    tmed = {k: _spread(v) for k, v in trees.items()}
+    rows = []
+    names = [v[0] for v in VARIANTS]
+    for i, (name, desc) in enumerate(VARIANTS[:-1]):
+        nxt = names[i + 1]
+        rows.append((VARIANTS[i + 1][1][2:], med[name][0] - med[nxt][0]))
+    rest = med[names[-1]][0]
+    tree_sum = tmed["frame"][0] + 2 * tmed["wheelset"][0] + 4 * tmed["box"][0] - 7 * tmed["empty"][0]
+    print(f"\n{'item':<72} {'us/eval':>8} {'share':>6}")
+    total = med["with_post_step"][0]
+    for desc, v in rows:
+        print(f"{desc:<72} {v:8.1f} {100 * v / total:5.0f}%")
+    print(f"{'remaining: 7 kinematic trees, 2 chain loads, mass matrix, integrator':<72} "
+          f"{rest:8.1f} {100 * rest / total:5.0f}%")
+    print(f"{'total (with the post-step function)':<72} {total:8.1f}  spread "
+          f"{med['with_post_step'][1]:.1f}-{med['with_post_step'][2]:.1f}")
+    print(f"{'total as simulated (full: no post-step function)':<72} {med['full'][0]:8.1f}  spread "
+          f"{med['full'][1]:.1f}-{med['full'][2]:.1f}")
+    print("\nkinematic trees alone (one tree per system, minus the empty system):")
+    for k, n in (("frame", 1), ("wheelset", 2), ("box", 4)):
+        v = tmed[k][0] - tmed["empty"][0]
+        print(f"  {k:<9} tree: {v:6.2f} us per evaluation, x{n} = {n * v:6.2f}")
+    print(f"  all 7 trees {tree_sum:6.2f} us; empty system (integrator, one coordinate) "
+          f"{tmed['empty'][0]:.2f} us")
+    print(f"\nper step (DOPRI5, {evals_per_step:g} evaluations per step): post-step function "
+          f"{evals_per_step * rows[0][1]:.1f} us, sensors {evals_per_step * rows[1][1]:.1f} us")
+    print("\nvariant medians (spread min-max), us per evaluation:")
+    for name, desc in VARIANTS:
+        a, lo, hi = med[name]
+        print(f"  {name:<18} {a:7.1f} ({lo:.1f}-{hi:.1f})")
+
+
+# ---------------------------------------------------------------------------------------------
+# before / after
+
+_RUN = r"""
+import json, sys, time
+t0 = time.perf_counter()
+from model.bogie import BogieModel
+kw = {KW}
+m = BogieModel(graphics=False, **kw)
+m.static_equilibrium()
+t1 = time.perf_counter()
+c0 = time.process_time()
+r = m.simulate({D})
+c1 = time.process_time()
+st = r["stats"]
+print("RESULT " + json.dumps(dict(wall=st["wall_time_s"], cpu=c1 - c0, evals=st["rhs_evaluations"],
+                                  steps=st["steps"], setup=t1 - t0)))
+"""
+
+
+def _one(tree, duration, kw=""):
+    code = _RUN.replace("{KW}", "dict(" + kw + ")").replace("{D}", repr(float(duration)))
+    env = dict(os.environ, PYTHONPATH=tree, MPLBACKEND="Agg")
+    p = subprocess.run([sys.executable, "-c", code], cwd=tree, env=env, capture_output=True,
+                       text=True)
+    for line in p.stdout.splitlines():
+        if line.startswith("RESULT "):
+            return json.loads(line[7:])
+    raise RuntimeError(f"run in {tree} failed: {p.stderr[-800:]}")
+
+
+def compare(duration=2.0, repeats=3, main=None):
+    configs = []
+    if main and os.path.isdir(main):
+        configs.append(("before (landed main)", main, ""))
+    configs.append(("this tree, four load callbacks", ROOT, "contact_interface='loads'"))
+    configs.append(("after (this tree)", ROOT, ""))
+    print(f"nominal case 50 km/h 10 t, {duration:g} s simulated, DOPRI5 at the automatic stable "
+          f"step; {repeats} alternating repeats in fresh processes")
+    res = {c[0]: [] for c in configs}
+    for _ in range(repeats):
+        for name, tree, kw in configs:
+            res[name].append(_one(tree, duration, kw))
+    print(f"\n{'configuration':<32} {'wall s':>16} {'CPU s':>16} {'evals':>7} {'us/eval (CPU)':>18} "
+          f"{'RTF (wall)':>10}")
+    base = None
+    for name, _t, _k in configs:
+        r = res[name]
+        w = _spread([x["wall"] for x in r])
+        c = _spread([x["cpu"] for x in r])
+        ev = r[0]["evals"]
+        us = _spread([1e6 * x["cpu"] / x["evals"] for x in r])
+        print(f"{name:<32} {w[0]:6.2f} ({w[1]:.2f}-{w[2]:.2f}) {c[0]:6.2f} ({c[1]:.2f}-{c[2]:.2f}) "
+              f"{ev:7d} {us[0]:6.1f} ({us[1]:.1f}-{us[2]:.1f}) {duration / w[0]:10.2f}")
+        base = base or c[0]
+    last = _spread([x["cpu"] for x in res[configs[-1][0]]])[0]
+    print(f"\nCPU-time speed-up of the integration, after against {configs[0][0]}: "
+          f"{base / last:.2f}x")
+
+
+def nominal(duration):
+    from model.bogie import BogieModel
+    t0 = time.perf_counter()
+    m = BogieModel(graphics=False)
+    m.static_equilibrium()
+    t_static = time.perf_counter() - t0
+    c0 = time.process_time()
+    res = m.simulate(duration)
+    cpu = time.process_time() - c0
+    st = res["stats"]
+    n = max(1, st["rhs_evaluations"])
+    print(f"nominal case 50 km/h, 10 t, {duration:g} s: build + statics {t_static:.2f} s; "
+          f"integration wall {st['wall_time_s']:.2f} s (CPU {cpu:.2f} s), real-time factor "
+          f"{st['real_time_factor']:.2f}; {st['steps']} steps, {st['rejected_steps']} rejected, "
+          f"{n} contact evaluations, {1e6 * st['wall_time_s'] / n:.1f} us each (wall)")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    ap.add_argument("--duration", type=float, default=10.0)
-    ap.add_argument("--speed", type=float, default=50.0)
-    ap.add_argument("--load", type=float, default=10.0)
-    ap.add_argument("--atol", type=float, default=1e-8)
+    ap.add_argument("--compare", action="store_true", help="before/after side by side")
+    ap.add_argument("--nominal", action="store_true", help="one nominal run")
+    ap.add_argument("--main", default="/work/main", help="landed tree timed as 'before'")
+    ap.add_argument("--duration", type=float, default=None, help="simulated s (compare: 2, nominal: 10)")
+    ap.add_argument("--steps", type=int, default=1500, help="RK44 steps per profile variant")
+    ap.add_argument("--repeats", type=int, default=3)
     a = ap.parse_args(argv)
-    from model.bogie import BogieModel
-    t0 = time.perf_counter()
-    m = BogieModel(speed_kmh=a.speed, load_t=a.load, graphics=False)
-    t_build = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    m.static_equilibrium()
-    t_static = time.perf_counter() - t0
-    cl = m.contact_loads
-    inner = cl.evaluate
-    acc = {"t": 0.0}
-
-    def timed(q, qt, t=0.0):
-        s = time.perf_counter()
-        inner(q, qt, t)
-        acc["t"] += time.perf_counter() - s
-    cl.evaluate = timed
-    res = m.simulate(a.duration, atol=a.atol)
-    st = res["stats"]
-    n = max(1, st["rhs_evaluations"])
-    wall = st["wall_time_s"]
-    print(f"nominal case {a.speed:g} km/h, {a.load:g} t, {a.duration:g} s, atol {a.atol:g}")
-    print(f"  build {t_build:.2f} s, static equilibrium {t_static:.2f} s")
-    print(f"  wall time {wall:.2f} s, real-time factor (simulated/wall) {a.duration / wall:.2f}")
-    print(f"  steps {st['steps']}, rejected {st['rejected_steps']}, rhs evaluations {n} "
-          f"({n / max(1, st['steps'] + st['rejected_steps']):.2f} per attempted step)")
-    print(f"  per rhs evaluation: total {1e6 * wall / n:.1f} µs = contact {1e6 * acc['t'] / n:.1f} µs "
-          f"+ engine and callbacks {1e6 * (wall - acc['t']) / n:.1f} µs")
+    if a.repeats < 1 or a.steps < 10 or (a.duration is not None and not a.duration > 0):
+        ap.exit(2, "error: --repeats must be >= 1, --steps >= 10, --duration > 0 s\n")
+    sys.path.insert(0, ROOT)
+    if a.compare:
+        compare(a.duration or 2.0, a.repeats, a.main)
+    elif a.nominal:
+        nominal(a.duration or 10.0)
+    else:
+        profile(a.steps, a.repeats)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

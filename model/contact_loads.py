@@ -71,9 +71,16 @@ def _wheelset_generalized(q, qt, t, P, out, j, spin_inertia, spin_rate, Q, FM):
 def bogie_generalized_forces(q, qt, t, P0, out0, P1, out1, G, Q, FM):
     """Generalized contact forces Q of both wheelsets in one compiled call per evaluation.
     G = (first coordinate, spin inertia, spin rate) of wheelset 1, then of wheelset 2; FM (2 x 7)
-    receives each wheelset's force, total moment (global axes) and flange force."""
+    receives each wheelset's force, total moment (global axes) and flange force.
+    Returns max |q| over all coordinates (nan if any is nan): the divergence watch."""
     _wheelset_generalized(q, qt, t, P0, out0, int(G[0]), G[1], G[2], Q, FM[0])
     _wheelset_generalized(q, qt, t, P1, out1, int(G[3]), G[4], G[5], Q, FM[1])
+    qmax = 0.0
+    for i in range(q.shape[0]):
+        a = abs(q[i])
+        if a > qmax or a != a:
+            qmax = a
+    return qmax
 
 
 class ContactLoads:
@@ -91,6 +98,11 @@ class ContactLoads:
         self.out = [[[0.0] * 3, [0.0] * 3] for _ in wheelsets]   # Python lists handed to Exudyn
         self.evaluations = 0
         self._FM = np.zeros((len(wheelsets), 7))   # force, moment, flange force per wheelset
+        # divergence watch and progress of a run (model.solver sets them; the user function of
+        # the generalized interface checks them at every evaluation, no per-step callback)
+        self.limit = math.inf          # max |q| allowed (m or rad)
+        self.diverged = None           # (t, q, reason) of the first evaluation beyond limit
+        self.next_report, self.report = math.inf, None
 
     @property
     def f(self):
@@ -144,7 +156,8 @@ class ContactLoads:
         if [(ws[0], ws[0]._post) for ws in self.wheelsets] != self._packed_for:
             self.pack()      # a wheelset contact was replaced (set_spin_rate) or re-excited
         P0, out0, P1, out1 = self._packed
-        bogie_generalized_forces(q, qt, t, P0, out0, P1, out1, self._G, self.Qa, self._FM)
+        self.qmax = bogie_generalized_forces(q, qt, t, P0, out0, P1, out1, self._G, self.Qa,
+                                             self._FM)
         self.evaluations += 1
         return self.Qa
 
@@ -162,7 +175,15 @@ class ContactLoads:
             if t == self.t and q == self.q and qt == self.qt:
                 return self.Qa
             self.t, self.q, self.qt = t, q, qt
-            return gen(np.array(q), np.array(qt), t)
+            qa = np.array(q)
+            Q = gen(qa, np.array(qt), t)
+            if not self.qmax <= self.limit:           # also nan
+                self.diverged = (t, qa, "non-finite coordinates" if not math.isfinite(self.qmax)
+                                 else f"a coordinate exceeds {self.limit} (m or rad)")
+                raise FloatingPointError(f"solution diverged at t = {t:.6g} s")  # stops the engine
+            if t >= self.next_report:
+                self.report(t)
+            return Q
         return self.mbs.AddObject(ObjectGenericODE2(nodeNumbers=list(nodes),
                                                     massMatrix=np.zeros((ndof, ndof)),
                                                     forceUserFunction=uf))

@@ -69,7 +69,8 @@ def save_figures(result, spectra, outdir, title=""):
     def save(fig, name):
         fig.suptitle(f"{name.split('_', 1)[1].replace('_', ' ')} {title}")
         fig.tight_layout()
-        fig.savefig(outdir / (name + ".png"), dpi=110)
+        # fast zlib level: the default level 6 took a quarter of the figures' time
+        fig.savefig(outdir / (name + ".png"), dpi=110, pil_kwargs={"compress_level": 1})
         plt.close(fig)
         files.append(name + ".png")
 

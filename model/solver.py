@@ -143,39 +143,54 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
             for kind, ovt in (("q", exu.OutputVariableType.Coordinates),
                               ("qt", exu.OutputVariableType.Coordinates_t),
                               ("qtt", exu.OutputVariableType.Coordinates_tt))}
-    state = {"next": 0.0, "wall0": time.perf_counter(), "bad": None}
+    cl = model.contact_loads
     step_report = max(duration / 10.0, 1e-9)
     limit = LIMITS["translation"]
+    state = {"bad": None}
 
-    def post_step(mbs_, t):
+    def report(t):
+        if progress is not None:
+            progress(t, duration, time.perf_counter() - wall0)
+        cl.next_report += step_report
+
+    def post_step(mbs_, t):     # the divergence watch for the "loads" interface (per step)
         q = mbs_.systemData.GetODE2Coordinates()
         qmax = np.max(np.abs(q))                      # nan if any coordinate is nan
         if not qmax <= limit:
             state["bad"] = (t, q, "non-finite coordinates" if not np.isfinite(qmax)
                             else f"a coordinate exceeds {limit} (m or rad)")
             return False
-        if progress is not None and t >= state["next"]:
-            progress(t, duration, time.perf_counter() - state["wall0"])
-            state["next"] += step_report
+        if t >= cl.next_report:
+            report(t)
         return True
 
-    mbs.SetPostStepUserFunction(post_step)
+    # generalized interface: the contact user function watches every evaluation (no per-step
+    # Python callback); the earlier load interface needs the post-step function
+    watch_in_forces = model.contact_interface == "generalized"
+    mbs.SetPostStepUserFunction(0 if watch_in_forces else post_step)
     mbs.Assemble()
     model.set_state(q0, qt0)
     s = settings(duration, atol, min(max_step, duration), end_of_step_accelerations=not adaptive,
                  adaptive=adaptive)
-    model.contact_loads.evaluations = 0
+    cl.evaluations = 0
+    cl.diverged = None
+    cl.next_report, cl.report = 0.0, report
+    cl.limit = limit if watch_in_forces else math.inf
     gc_was_on = gc.isenabled()
     gc.disable()          # the run allocates no cycles; the collector only costs time
     wall0 = time.perf_counter()
     try:
         exu.SolveDynamic(mbs, s, solverType=solver_type)
     except Exception as err:  # the engine reports step-size collapse etc. as an exception
+        if cl.diverged is not None:
+            raise DivergenceError(*cl.diverged) from None
         q = mbs.systemData.GetODE2Coordinates()
         raise DivergenceError(mbs.systemData.GetTime(), q, f"solver failed ({err})") from err
     finally:
         if gc_was_on:
             gc.enable()
+        cl.limit, cl.next_report, cl.report = math.inf, math.inf, None
+        mbs.SetPostStepUserFunction(0)
     wall = time.perf_counter() - wall0
     if state["bad"] is not None:
         raise DivergenceError(*state["bad"])
@@ -194,7 +209,6 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
         if not np.all(np.isfinite(arr)):
             raise DivergenceError(t_end, mbs.systemData.GetODE2Coordinates(), f"non-finite {kind}")
         out[kind] = arr
-    mbs.SetPostStepUserFunction(0)
     n = int(model.contact_loads.evaluations)
     stats = {"steps": steps, "rejected_steps": rejected, "max_step_s": model.max_step_used,
              "rhs_evaluations": n, "wall_time_s": wall, "real_time_factor": duration / wall,

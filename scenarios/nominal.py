@@ -51,8 +51,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     outdir = Path(out)
     outdir.mkdir(parents=True, exist_ok=True)
     acc = pp.box_accelerations(res)
-    np.savez_compressed(outdir / "timeseries.npz", t=res["t"], q=res["q"], qt=res["qt"],
-                        names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()})
+    # uncompressed: zlib gains 17 % on these doubles and costs seconds
+    np.savez(outdir / "timeseries.npz", t=res["t"], q=res["q"], qt=res["qt"],
+             names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()})
     static_n = {}
     for w, rec in (("w1", front), ("w2", rear)):
         names = ([f"{w}L_front", f"{w}L_rear", f"{w}R_front", f"{w}R_rear"] if rec.shape[0] == 4
