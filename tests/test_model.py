@@ -144,18 +144,37 @@ def test_symmetric_state_stays_symmetric_and_mirror_gives_mirror():
     assert np.max(np.abs(da + db)) < 1e-3 * np.max(np.abs(da))
 
 
-def test_tolerance_convergence_of_axlebox_rms():
-    """Default run (atol 1e-8, automatic stable step) against atol 10x tighter and against a
-    reference with atol 1e-10 and a 3e-4 s step cap: axle-box RMS within 1 %."""
+@pytest.mark.parametrize("speed, load", [(10.0, 20.0), (50.0, 10.0), (130.0, 4.0)])
+def test_tolerance_convergence_of_axlebox_rms(speed, load):
+    """Default run (DOPRI5, atol 1e-8, automatic stable step, generalized-force contacts) against
+    atol 10x tighter and against a reference with atol 1e-10, a 3e-4 s step cap and the earlier
+    four-load contact interface: axle-box RMS within 1 %, at the corners and the centre of the
+    paper's sweep."""
     rms = []
-    for kw in ({}, {"atol": 1e-9}, {"atol": 1e-10, "max_step": 3e-4}):
-        m = BogieModel(P, graphics=False)
+    for iface, kw in (("generalized", {}), ("generalized", {"atol": 1e-9}),
+                      ("loads", {"atol": 1e-10, "max_step": 3e-4})):
+        m = BogieModel(P, speed_kmh=speed, load_t=load, graphics=False, contact_interface=iface)
         m.static_equilibrium()
         r = m.simulate(0.3, **kw)
         rms.append(pp.summarize_boxes(r, 5000.0)[0])
     for other in rms[1:]:
         for k in rms[0]:
             assert rms[0][k] == pytest.approx(other[k], rel=1e-2), k
+
+
+def test_fixed_step_rk44_at_the_dopri5_margin_is_inaccurate():
+    """Why every scenario uses DOPRI5: classical RK44 at |lambda|max h = 2.2 (stable, 4
+    evaluations per step) damps the axle-box modes numerically, its RMS is far (> 10 %) from the
+    DOPRI5 run, while RK44 at its accurate margin 1.0 agrees within 1 %."""
+    from model import solver
+    m = BogieModel(P, graphics=False)
+    m.static_equilibrium()
+    lam = solver.max_eigenvalue(m)
+    ref = pp.summarize_boxes(m.simulate(0.3), 5000.0)[0]
+    coarse = pp.summarize_boxes(m.simulate(0.3, integrator="RK44", max_step=2.2 / lam), 5000.0)[0]
+    fine = pp.summarize_boxes(m.simulate(0.3, integrator="RK44"), 5000.0)[0]
+    assert max(abs(coarse[k] / ref[k] - 1) for k in ref) > 0.1
+    assert max(abs(fine[k] / ref[k] - 1) for k in ref) < 0.01
 
 
 @pytest.mark.parametrize("change, word", [
