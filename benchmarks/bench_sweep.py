@@ -33,7 +33,7 @@ from scenarios import sweep  # noqa: E402
 FULL_SPEEDS = sweep.parse_values(sweep.DEFAULT_SPEEDS, "--speeds")
 FULL_LOADS = sweep.parse_values(sweep.DEFAULT_LOADS, "--loads")
 FULL_DURATION = 10.0
-TARGET_S = 20 * 60
+TARGET_S = 13 * 60   # the full sweep on two workers
 
 
 def main(argv=None):
@@ -108,7 +108,7 @@ def main(argv=None):
     print(f"  with perfect scaling (efficiency 1, an otherwise idle machine): "
           f"{serial_full / w / 60:.0f} min on {w} workers")
     need = serial_full / (TARGET_S * eff)
-    print(f"20-minute target: {'met' if full <= TARGET_S else 'missed'}; needs about "
+    print(f"13-minute target: {'met' if full <= TARGET_S else 'missed'}; needs about "
           f"{need:.0f} cores at this efficiency, or a {full / TARGET_S:.1f}x faster case on "
           f"{w} cores")
     return 0
