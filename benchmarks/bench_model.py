@@ -169,8 +169,10 @@ def profile(steps=1500, repeats=3):
         print(f"  {k:<9} tree: {v:6.2f} us per evaluation, x{n} = {n * v:6.2f}")
     print(f"  all 7 trees {tree_sum:6.2f} us; empty system (integrator, one coordinate) "
           f"{tmed['empty'][0]:.2f} us")
-    print(f"\nper step (DOPRI5, {evals_per_step:g} evaluations per step): post-step function "
-          f"{evals_per_step * rows[0][1]:.1f} us, sensors {evals_per_step * rows[1][1]:.1f} us")
+    post, sens = 4 * rows[0][1], 4 * rows[1][1]     # RK44 here: one step = 4 evaluations
+    print(f"\nper step: post-step function {post:.1f} us, sensors {sens:.1f} us; spread over "
+          f"DOPRI5's {evals_per_step:g} engine evaluations per step: {post / evals_per_step:.1f} and "
+          f"{sens / evals_per_step:.1f} us per evaluation")
     print("\nvariant medians (spread min-max), us per evaluation:")
     for name, desc in VARIANTS:
         a, lo, hi = med[name]
