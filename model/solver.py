@@ -29,8 +29,8 @@ class DivergenceError(RuntimeError):
 
 
 # name: (Exudyn solver type, error control (adaptive step), stability margin |lambda|max h of the
-#        automatic step). Measured against a tight reference run (benchmarks/bench_integrators.py,
-#        README "Speed"); every scenario uses DOPRI5, the others are there for that comparison.
+#        automatic step). Measured against a tight reference run (README "Speed",
+#        tests/test_model.py); every scenario uses DOPRI5, RK44 is there for that comparison.
 INTEGRATORS = {
     # edge 3.2 (about 3.3 on the imaginary axis); 2.4, 2.6 and 2.8 give the axle-box RMS of the
     # reference (h = 3e-4 s, atol 1e-10) to 4-5 digits at 10 km/h 20 t, 50 km/h 10 t, 130 km/h 4 t
@@ -39,8 +39,6 @@ INTEGRATORS = {
     # (-885 +- 3817i 1/s) are damped numerically near that edge: the axle-box RMS is 31 % low at
     # 2.2, 4 % at 1.5, 0.3 % at 1.0, where it needs more evaluations than DOPRI5
     "RK44": (exu.DynamicSolverType.RK44, False, 1.0),
-    # 6th order, 7 stages at a fixed step: unstable at 2.6
-    "RK67": (exu.DynamicSolverType.RK67, False, 1.5),
 }
 STABILITY_MARGIN = INTEGRATORS["DOPRI5"][2]
 
@@ -56,8 +54,8 @@ def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive
     ti.verboseMode = 0
     # DOPRI5 is FSAL: its 7th stage already gives the end-of-step accelerations (checked: identical
     # stored accelerations with the flag on and off), so the extra evaluation is switched off.
-    # Fixed-step RK44 needs the flag for correct stored accelerations; the engine reuses that
-    # evaluation as the first stage of the next step (4 evaluations per step either way).
+    # Fixed-step RK44 needs the flag for correct stored accelerations; the next step's first stage
+    # repeats that state, so the contact cache computes the contacts 4 times per step.
     ti.explicit.computeEndOfStepAccelerations = end_of_step_accelerations
     s.solution.file.write = False
     s.solution.sensors.writePeriod = 0.0
