@@ -248,3 +248,28 @@ def test_bad_contact_interface_and_integrator():
     m.static_equilibrium()
     with pytest.raises(ValueError, match="integrator"):
         m.simulate(0.01, integrator="Euler")
+
+
+def test_packed_contact_kernel_equals_the_argument_path_with_every_excitation():
+    """The compiled path with packed constants (generalized interface) against the contact
+    objects' own forty-argument call (load interface), with a wheel flat, roughness, support and
+    wheel harmonics on both wheelsets, at random states and times: identical to the last bit."""
+    th = np.linspace(0, 2 * np.pi, 50)
+    exc = {"front": {"wheel_flat": {"wheel": "L", "depth": 5e-4, "length": 0.05, "angle": 0.3},
+                     "support_harmonics": [{"supports": "all", "amplitude": 5e-6, "order": 2}],
+                     "wheel_harmonics": [{"wheel": "R", "amplitude": 3e-6, "order": 3}],
+                     "roughness": {"supports": [0, 1], "theta": th, "dr": 1e-6 * np.sin(7 * th)}},
+           "rear": {"wheel_flat": {"wheel": "R", "depth": 3e-4, "length": 0.04}}}
+    ma = BogieModel(P, graphics=False, contact_interface="loads", excitation=exc)
+    mb = BogieModel(P, graphics=False, excitation=exc)
+    q0 = ma.static_equilibrium()
+    assert np.array_equal(q0, mb.static_equilibrium())
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        q, qt = q0 + rng.normal(size=21) * 2e-5, rng.normal(size=21) * 1e-2
+        t = rng.uniform(0.0, 1.0)
+        ma.contact_loads.evaluate(q, qt, t)
+        mb.contact_loads.generalized(q, qt, t)
+        assert np.array_equal(ma.contact_loads.f, mb.contact_loads.f)
+        for ra, rb in zip(ma.contact_loads.records, mb.contact_loads.records):
+            assert np.array_equal(ra, rb)
