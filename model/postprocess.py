@@ -218,7 +218,8 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
     def save(fig, name, sub=""):
         fig.suptitle(f"{TITLES[name]} {title}" + (f"\n{sub}" if sub else ""), fontsize=11)
         fig.tight_layout()
-        fig.savefig(outdir / (name + ".png"), dpi=110)
+        # fast zlib level: the default level 6 took a quarter of the figures' time
+        fig.savefig(outdir / (name + ".png"), dpi=110, pil_kwargs={"compress_level": 1})
         plt.close(fig)
         files.append(name + ".png")
 

@@ -62,12 +62,25 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     from model.parameters import load_parameters
     from model import postprocess as pp
     from model.statics import ode2_rhs
+    from model.solver import max_eigenvalue
+
+    clock = {"t": time.perf_counter()}
+    timing = {}   # wall time of each phase (s), reported in summary.json
+
+    def lap(name):
+        now = time.perf_counter()
+        timing[name] = now - clock["t"]
+        clock["t"] = now
 
     p = load_parameters(params)
     model = BogieModel(p, speed_kmh=speed, load_t=load, rig=rig)
+    lap("build_model")
     q_static = model.static_equilibrium()
     ode2_rhs(model, q_static, np.zeros_like(q_static))
     front, rear = (r.copy() for r in model.contact_loads.records)
+    lap("static_equilibrium")
+    max_eigenvalue(model)      # linearised model for the automatic stable step (cached)
+    lap("linearisation_step_cap")
 
     def progress(t, d, wall):
         if not quiet:
@@ -84,6 +97,7 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         kw = {}
     res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
                          start=start, **kw)
+    lap("integration")
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
     from model import linearize
     modes = linearize.modes(*linearize.linearize(model, q_static))
@@ -95,9 +109,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     if "raw" in res:   # the paper solver: its own output points and accepted steps
         extra = {**{f"raw_{k}": v for k, v in res["raw"].items()},
                  **{f"step_{k}": v for k, v in res["steps"].items()}}
-    np.savez_compressed(outdir / "timeseries.npz", t=res["t"], q=res["q"], qt=res["qt"],
-                        names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()},
-                        **extra)
+    # uncompressed: zlib gains 17 % on these doubles and costs seconds
+    np.savez(outdir / "timeseries.npz", t=res["t"], q=res["q"], qt=res["qt"],
+             names=np.array(STATE_NAMES), **{f"acc_{k}": v for k, v in acc.items()}, **extra)
     static_n = {}
     for w, rec in (("w1", front), ("w2", rear)):
         names = ([f"{w}L_front", f"{w}L_rear", f"{w}R_front", f"{w}R_rear"] if rec.shape[0] == 4
@@ -141,22 +155,27 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "units": dict(UNITS, static_state=coordinate_units(STATE_NAMES),
                       perturbation=coordinate_units(DEFAULT_PERTURBATION)),
     }
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
+    lap("postprocess_and_timeseries")
     label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
              if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
     files = pp.save_figures(res, spectra, outdir, label, modes=modes,
                             perturbation=DEFAULT_PERTURBATION if start == "equilibrium" else None,
                             info=info)
+    lap("figures")
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios import render
     step = max(1, int(round(f_out / 1000.0)))
     render.write_solution_file(outdir / "solution.txt", res["t"][::step], res["q"][::step],
                                res["qt"][::step], writer="scenarios.nominal")
     files.append("solution.txt")
+    lap("solution_file")
     try:
         files += [f.name for f in render.static_snapshot(render.Scene(model, q_static), outdir)]
     except Exception as err:  # pictures are a convenience: never lose a finished run over them
         print(f"warning: static snapshot failed: {err}", file=sys.stderr)
+    lap("static_snapshot")
+    summary["timing_s"] = timing
+    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
     if not quiet:
         print(f"wrote {outdir}/summary.json, timeseries.npz, {', '.join(files)}", file=sys.stderr)
         print(f"{duration:g} s simulated in {st['wall_time_s']:.1f} s wall "
@@ -164,6 +183,8 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
               f"{st['rhs_evaluations']} rhs evaluations; solver {summary['solver']}, "
               f"atol {atol:g}" + (f", rtol {rtol:g}" if solver == "paper" else "")
               + f", start {start}", file=sys.stderr)
+        print("  wall time per phase: " + ", ".join(f"{k} {v:.2f} s" for k, v in timing.items()),
+              file=sys.stderr)
         for k in rms:
             print(f"  {k}: RMS {rms[k]:.4g} m/s^2, PSD peaks (strongest first) "
                   f"{', '.join(f'{f:.1f}' for f in peaks[k])} Hz"

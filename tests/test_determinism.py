@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-TIMING_FIELDS = {"wall_time_s", "real_time_factor", "us_per_rhs_evaluation"}
+TIMING_FIELDS = {"wall_time_s", "real_time_factor", "us_per_rhs_evaluation", "timing_s"}
 ARGS = ["--duration", "0.05", "--speed", "50", "--load", "10", "--quiet"]
 
 

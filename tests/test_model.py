@@ -144,18 +144,37 @@ def test_symmetric_state_stays_symmetric_and_mirror_gives_mirror():
     assert np.max(np.abs(da + db)) < 1e-3 * np.max(np.abs(da))
 
 
-def test_tolerance_convergence_of_axlebox_rms():
-    """Default run (atol 1e-8, automatic stable step) against atol 10x tighter and against a
-    reference with atol 1e-10 and a 3e-4 s step cap: axle-box RMS within 1 %."""
+@pytest.mark.parametrize("speed, load", [(10.0, 20.0), (50.0, 10.0), (130.0, 4.0)])
+def test_tolerance_convergence_of_axlebox_rms(speed, load):
+    """Default run (DOPRI5, atol 1e-8, automatic stable step, generalized-force contacts) against
+    atol 10x tighter and against a reference with atol 1e-10, a 3e-4 s step cap and the earlier
+    four-load contact interface: axle-box RMS within 1 %, at the corners and the centre of the
+    paper's sweep."""
     rms = []
-    for kw in ({}, {"atol": 1e-9}, {"atol": 1e-10, "max_step": 3e-4}):
-        m = BogieModel(P, graphics=False)
+    for iface, kw in (("generalized", {}), ("generalized", {"atol": 1e-9}),
+                      ("loads", {"atol": 1e-10, "max_step": 3e-4})):
+        m = BogieModel(P, speed_kmh=speed, load_t=load, graphics=False, contact_interface=iface)
         m.static_equilibrium()
         r = m.simulate(0.3, **kw)
         rms.append(pp.summarize_boxes(r, 5000.0)[0])
     for other in rms[1:]:
         for k in rms[0]:
             assert rms[0][k] == pytest.approx(other[k], rel=1e-2), k
+
+
+def test_fixed_step_rk44_at_the_dopri5_margin_is_inaccurate():
+    """Why every scenario uses DOPRI5: classical RK44 at |lambda|max h = 2.2 (stable, 4
+    evaluations per step) damps the axle-box modes numerically, its RMS is far (> 10 %) from the
+    DOPRI5 run, while RK44 at its accurate margin 1.0 agrees within 1 %."""
+    from model import solver
+    m = BogieModel(P, graphics=False)
+    m.static_equilibrium()
+    lam = solver.max_eigenvalue(m)
+    ref = pp.summarize_boxes(m.simulate(0.3), 5000.0)[0]
+    coarse = pp.summarize_boxes(m.simulate(0.3, integrator="RK44", max_step=2.2 / lam), 5000.0)[0]
+    fine = pp.summarize_boxes(m.simulate(0.3, integrator="RK44"), 5000.0)[0]
+    assert max(abs(coarse[k] / ref[k] - 1) for k in ref) > 0.1
+    assert max(abs(fine[k] / ref[k] - 1) for k in ref) < 0.01
 
 
 @pytest.mark.parametrize("change, word", [
@@ -204,16 +223,53 @@ def test_nominal_summary_statics(tmp_path):
         assert set(data[k]) == {"ab1L", "ab1R", "ab2L", "ab2R"}
 
 
-def test_load_cache_shortcut_is_bitwise_identical(monkeypatch):
-    """Only the first contact load checks the full (t, q, q_t) key; the result must equal the
-    run in which every load checks it."""
+def test_contact_interfaces_and_load_cache_are_bitwise_identical(monkeypatch):
+    """The four load callbacks (only the first checks the full (t, q, q_t) key, or every one does)
+    and the single generalized-force user function (compiled, packed constants) must give the
+    same run to the last bit: same forces, same steps, same evaluations."""
     from model.contact_loads import ContactLoads
     runs = []
-    for full in (False, True):
+    for iface, full in (("loads", False), ("loads", True), ("generalized", False)):
         monkeypatch.setattr(ContactLoads, "full_key_check", full)
-        m = BogieModel(P, graphics=False)
+        m = BogieModel(P, graphics=False, contact_interface=iface)
         m.static_equilibrium()
         runs.append(m.simulate(0.05))
-    assert np.array_equal(runs[0]["q"], runs[1]["q"])
-    assert np.array_equal(runs[0]["qtt"], runs[1]["qtt"])
-    assert runs[0]["stats"]["rhs_evaluations"] == runs[1]["stats"]["rhs_evaluations"]
+    for r in runs[1:]:
+        assert np.array_equal(runs[0]["q"], r["q"])
+        assert np.array_equal(runs[0]["qtt"], r["qtt"])
+        assert runs[0]["stats"]["rhs_evaluations"] == r["stats"]["rhs_evaluations"]
+        assert runs[0]["stats"]["steps"] == r["stats"]["steps"]
+
+
+def test_bad_contact_interface_and_integrator():
+    with pytest.raises(ValueError, match="contact_interface"):
+        BogieModel(P, graphics=False, contact_interface="callbacks")
+    m = BogieModel(P, graphics=False)
+    m.static_equilibrium()
+    with pytest.raises(ValueError, match="integrator"):
+        m.simulate(0.01, integrator="Euler")
+
+
+def test_packed_contact_kernel_equals_the_argument_path_with_every_excitation():
+    """The compiled path with packed constants (generalized interface) against the contact
+    objects' own forty-argument call (load interface), with a wheel flat, roughness, support and
+    wheel harmonics on both wheelsets, at random states and times: identical to the last bit."""
+    th = np.linspace(0, 2 * np.pi, 50)
+    exc = {"front": {"wheel_flat": {"wheel": "L", "depth": 5e-4, "length": 0.05, "angle": 0.3},
+                     "support_harmonics": [{"supports": "all", "amplitude": 5e-6, "order": 2}],
+                     "wheel_harmonics": [{"wheel": "R", "amplitude": 3e-6, "order": 3}],
+                     "roughness": {"supports": [0, 1], "theta": th, "dr": 1e-6 * np.sin(7 * th)}},
+           "rear": {"wheel_flat": {"wheel": "R", "depth": 3e-4, "length": 0.04}}}
+    ma = BogieModel(P, graphics=False, contact_interface="loads", excitation=exc)
+    mb = BogieModel(P, graphics=False, excitation=exc)
+    q0 = ma.static_equilibrium()
+    assert np.array_equal(q0, mb.static_equilibrium())
+    rng = np.random.default_rng(2)
+    for _ in range(50):
+        q, qt = q0 + rng.normal(size=21) * 2e-5, rng.normal(size=21) * 1e-2
+        t = rng.uniform(0.0, 1.0)
+        ma.contact_loads.evaluate(q, qt, t)
+        mb.contact_loads.generalized(q, qt, t)
+        assert np.array_equal(ma.contact_loads.f, mb.contact_loads.f)
+        for ra, rb in zip(ma.contact_loads.records, mb.contact_loads.records):
+            assert np.array_equal(ra, rb)
