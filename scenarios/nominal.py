@@ -58,7 +58,14 @@ def coordinate_units(names):
 
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
-        atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium"):
+        atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium",
+        perturbation=None):
+    """Simulate one case and write its results into out; returns the summary dict.
+
+    solver: "converged" or "paper" (rtol, atol: its tolerances, None = its defaults); start:
+    "equilibrium" (static equilibrium plus `perturbation`, default DEFAULT_PERTURBATION) or
+    "reference" (q = 0 plus `perturbation`, default none). Raises model.solver.DivergenceError
+    (nothing written) when the run diverges."""
     from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
     from model.parameters import load_parameters
     from model import postprocess as pp
@@ -97,7 +104,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         atol = 1e-8 if atol is None else atol
         kw = {}
     res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
-                         start=start, **kw)
+                         start=start, perturbation=perturbation, **kw)
+    applied = (dict(perturbation) if perturbation is not None
+               else dict(DEFAULT_PERTURBATION) if start == "equilibrium" else {})
     lap("integration")
     rms, peaks, spectra, t0 = pp.summarize_boxes(res, f_out)
     from model import linearize
@@ -143,7 +152,7 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         "rtol": rtol if solver == "paper" else None, "atol": atol, "start": start,
         "median_step_s": st.get("median_step_s"),
         "output_rate_hz": f_out,
-        "perturbation": dict(DEFAULT_PERTURBATION) if start == "equilibrium" else {},
+        "perturbation": applied,
         "static_state": dict(zip(STATE_NAMES, map(float, q_static))),
         "parameters": p.source_file,
         "ringing_window_s": info["ringing_window_s"],
@@ -154,13 +163,13 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
                                          "(120 dB below the transient's peak PSD): no information there"),
         "linearised_damped_frequencies_hz": pp.oscillatory_modes(modes, 1000.0),
         "units": dict(UNITS, static_state=coordinate_units(STATE_NAMES),
-                      perturbation=coordinate_units(DEFAULT_PERTURBATION)),
+                      perturbation=coordinate_units(applied)),
     }
     lap("postprocess_and_timeseries")
     label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
              if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
     files = pp.save_figures(res, spectra, outdir, label, modes=modes,
-                            perturbation=DEFAULT_PERTURBATION if start == "equilibrium" else None,
+                            perturbation=applied or None,
                             info=info)
     lap("figures")
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot

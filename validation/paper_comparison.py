@@ -571,12 +571,16 @@ def build_parser():
 def _column(a, base, duration, sdur, loads, speeds, solver):
     """Nominal run and reduced sweep of one column into base/{nominal,sweep}."""
     from scenarios import nominal, sweep
+    from model.bogie import DEFAULT_PERTURBATION
     kw = ({"solver": "paper", "rtol": a.rtol, "atol": a.atol, "start": a.start}
           if solver == "paper" else {})
+    # the paper's front wheelset "moves laterally from the initial position to centre itself":
+    # the documented perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad) from either start
+    nkw = dict(kw, perturbation=DEFAULT_PERTURBATION) if solver == "paper" else kw
     label = "paper's solver" if solver == "paper" else "converged solver"
     print(f"[paper_comparison] {label}: nominal run {duration:g} s", file=sys.stderr, flush=True)
     t = time.perf_counter()
-    summary = nominal.run(50.0, 10.0, duration, a.params, base / "nominal", quiet=True, **kw)
+    summary = nominal.run(50.0, 10.0, duration, a.params, base / "nominal", quiet=True, **nkw)
     nominal_wall = time.perf_counter() - t
     nm = nominal_measures(base / "nominal", summary)
     print(f"[paper_comparison] {label}: sweep {len(loads)} x {len(speeds)} cases of {sdur:g} s",
