@@ -391,5 +391,30 @@ class Parser(argparse.ArgumentParser):
         help = help or "output folder (created after all checks pass)"
         return self.add_argument("--out", type=OutputDir(), default=default, help=help, metavar="DIR")
 
+    def add_solver(self):
+        """--solver, --rtol, --atol, --start: the time integration and the initial state."""
+        self.add_argument("--solver", choices=("converged", "paper"), default="converged",
+                          help="time integration: 'converged' = DOPRI5 with the step capped inside "
+                               "its stability region (results independent of the tolerance); "
+                               "'paper' = MATLAB ode45's step-size control, as the paper integrated "
+                               "its model (reproduces its numerics, not a converged solution)")
+        self.add_argument("--rtol", type=TOLERANCE, default=None,
+                          help="relative tolerance of the paper solver (--solver paper only; "
+                               "default 1e-3)")
+        self.add_argument("--atol", type=Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
+                          default=None,
+                          help="absolute tolerance on every coordinate and velocity (default: "
+                               "1e-8 with --solver converged, 1e-6 with --solver paper)")
+        self.add_argument("--start", choices=("equilibrium", "reference"), default="equilibrium",
+                          help="initial state: 'equilibrium' = static equilibrium plus the default "
+                               "perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad); 'reference' = the "
+                               "unloaded reference configuration q = 0 (load and gravity act from "
+                               "t = 0)")
+
+    def check_solver(self, a):
+        """The option combination check of add_solver (one-line error, exit 2)."""
+        if a.rtol is not None and a.solver != "paper":
+            self.error("--rtol: applies to --solver paper only (the converged solver uses --atol)")
+
     def add_quiet(self):
         return self.add_argument("--quiet", action="store_true", help="no progress or summary output")

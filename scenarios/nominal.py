@@ -211,21 +211,7 @@ def build_parser():
     ap.add_params()
     ap.add_rig()
     ap.add_out()
-    ap.add_argument("--solver", choices=SOLVERS, default="converged",
-                    help="time integration: 'converged' = DOPRI5 with the step capped inside its "
-                         "stability region (results independent of the tolerance); 'paper' = "
-                         "the paper's MATLAB ode45 step-size control")
-    ap.add_argument("--rtol", type=cli.TOLERANCE, default=None,
-                    help="relative tolerance of the paper solver's step-size control "
-                         "(--solver paper only; default 1e-3)")
-    ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
-                    default=None,
-                    help="absolute tolerance of the step-size control on every coordinate and "
-                         "velocity (default: 1e-8 with --solver converged, 1e-6 with --solver paper)")
-    ap.add_argument("--start", choices=STARTS, default="equilibrium",
-                    help="initial state: 'equilibrium' = static equilibrium plus the default "
-                         "perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad); 'reference' = the initial "
-                         "state of the reference solution")
+    ap.add_solver()
     ap.add_quiet()
     return ap
 
@@ -234,8 +220,7 @@ def main(argv=None):
     ap = build_parser()
     a = ap.parse_args(argv)
     atol = a.atol if a.atol is not None else DEFAULT_ATOL[a.solver]
-    if a.rtol is not None and a.solver != "paper":
-        ap.error("--rtol: applies to --solver paper only (the converged solver uses --atol)")
+    ap.check_solver(a)
     from model.solver import DivergenceError
     try:
         run(a.speed, a.load, a.duration, a.params, a.out, a.rig, atol=atol, quiet=a.quiet,

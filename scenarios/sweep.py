@@ -313,19 +313,7 @@ def build_parser():
     ap.add_argument("--scheduler", type=_scheduler_address, default=None, metavar="ADDRESS",
                     help="run the cases on the dask.distributed scheduler at ADDRESS "
                          "(needs the dask extra)")
-    ap.add_argument("--solver", choices=SOLVERS, default="converged",
-                    help="time integration: 'converged' = DOPRI5 with the step capped inside its "
-                         "stability region; 'paper' = the paper's MATLAB ode45 step-size control "
-                         "(reproduces what the paper's integrator did, not a converged solution)")
-    ap.add_argument("--rtol", type=cli.TOLERANCE, default=None,
-                    help="relative tolerance of the paper solver (--solver paper only; default 1e-3)")
-    ap.add_argument("--atol", type=cli.Number("m, rad, m/s, rad/s", 0, 1, lo_open=True),
-                    default=None,
-                    help="absolute tolerance on every coordinate and velocity (default: 1e-8 with "
-                         "--solver converged, 1e-6 with --solver paper)")
-    ap.add_argument("--start", choices=STARTS, default="equilibrium",
-                    help="initial state: 'equilibrium' = static equilibrium plus the default "
-                         "perturbation; 'reference' = the unloaded reference configuration (q = 0)")
+    ap.add_solver()
     ap.add_quiet()
     ap.add_argument("--force-diverge", type=FORCE_LIMIT, default=None, metavar="LIMIT",
                     help="test hook: the solver's divergence limit for every case (normally "
@@ -344,8 +332,7 @@ def main(argv=None):
             except ImportError:
                 ap.error("--scheduler: needs dask.distributed, which is not installed "
                          "(pip install -e \".[dask]\")")
-        if a.rtol is not None and a.solver != "paper":
-            ap.error("--rtol: applies to --solver paper only (the converged solver uses --atol)")
+        ap.check_solver(a)
     except SystemExit as exit_:
         return exit_.code if isinstance(exit_.code, int) else 2
     try:

@@ -196,6 +196,21 @@ def sweep_measures(rows, thr):
 
 
 # ----------------------------------------------------------------------------------------------
+def add_thresholds(add, sw, grid, why_none, what):
+    """The three threshold-speed targets by the sweep's rule (scenarios.sweep.thresholds)."""
+    for load, name in ((4.0, "threshold_speed_4t_kmh"), (10.0, "threshold_speed_10t_kmh"),
+                       (20.0, "threshold_speed_20t_kmh")):
+        thr = sw["thresholds"].get(load) if sw else None
+        if thr is None:
+            add(name, None, f"load not in the {grid}", verdict="not comparable")
+        elif thr == "none":
+            add(name, None, f"no RMS drop below half the lower-speed maximum ({grid}); {why_none}",
+                verdict="not matched")
+        else:
+            add(name, float(thr), f"first speed with front RMS < 0.5 x max at lower speeds "
+                f"({grid}){what}")
+
+
 def build_table(nm, modal, sw, quick, duration, sweep_duration, sweep_grid):
     """The list of {"name", "paper", "ours", "rel_diff", "verdict", "note"}."""
     decays = nm["front_box_acc_amplitude_m_s2"] < 0.05   # no sustained oscillation in our model
@@ -270,18 +285,8 @@ def build_table(nm, modal, sw, quick, duration, sweep_duration, sweep_grid):
         "start is not described)")
     grid = (f"reduced sweep {', '.join(f'{x:g}' for x in sweep_grid[1])} t x "
             f"{', '.join(f'{x:g}' for x in sweep_grid[0])} km/h, {sweep_duration:g} s per case")
-    for load, name in ((4.0, "threshold_speed_4t_kmh"), (10.0, "threshold_speed_10t_kmh"),
-                       (20.0, "threshold_speed_20t_kmh")):
-        thr = sw["thresholds"].get(load) if sw else None
-        if thr is None:
-            add(name, None, f"load not in the {grid}", verdict="not comparable")
-        elif thr == "none":
-            add(name, None, f"no RMS drop below half the lower-speed maximum ({grid}); our "
-                "response is a decaying transient at every speed, nothing to switch off",
-                verdict="not matched")
-        else:
-            add(name, float(thr), f"first speed with front RMS < 0.5 x max at lower speeds ({grid}); "
-                "the RMS of a decaying transient, not a sustained oscillation")
+    add_thresholds(add, sw, grid, "our response is a decaying transient at every speed, nothing "
+                   "to switch off", "; the RMS of a decaying transient, not a sustained oscillation")
     for key, name in (("max_rms_front", "max_rms_front_m_s2"), ("max_rms_rear", "max_rms_rear_m_s2")):
         add(name, sw.get(key) if sw else None,
             f"maximum over the {grid} (RMS window after min(1 s, 20 %) of the run); "
@@ -350,17 +355,8 @@ def build_paper_solver_column(nm, sw, duration, sweep_duration, sweep_grid, sett
         + (" (short run)" if short else ""), verdict="not comparable" if short else None)
     add("initial_transient_box_acc_m_s2", nm["initial_transient_box_acc_m_s2"],
         "max |vertical box acceleration| during the transient")
-    for load, name in ((4.0, "threshold_speed_4t_kmh"), (10.0, "threshold_speed_10t_kmh"),
-                       (20.0, "threshold_speed_20t_kmh")):
-        thr = sw["thresholds"].get(load) if sw else None
-        if thr is None:
-            add(name, None, f"load not in the {grid}", verdict="not comparable")
-        elif thr == "none":
-            add(name, None, f"no RMS drop below half the lower-speed maximum ({grid}); the line "
-                "moves to another stability edge above the switch speed instead of vanishing "
-                "(solver_artifact.md)", verdict="not matched")
-        else:
-            add(name, float(thr), f"first speed with front RMS < 0.5 x max at lower speeds ({grid})")
+    add_thresholds(add, sw, grid, "the line moves to another stability edge above the switch "
+                   "speed instead of vanishing (validation.solver_artifact measures the switch)", "")
     for key, name in (("max_rms_front", "max_rms_front_m_s2"), ("max_rms_rear", "max_rms_rear_m_s2")):
         add(name, sw.get(key) if sw else None, f"maximum over the {grid}")
     g = sw.get("grows_with_load_frac") if sw else None
