@@ -64,3 +64,22 @@ def test_stiff_real_eigenvalue_gives_a_line_at_the_step_rate():
         return np.sqrt(np.mean((res.yp[ends, 0] - ref) ** 2))
 
     assert deviation(rc) < 0.1 * deviation(r)
+
+
+def test_quick_study_writes_its_report_and_finds_the_step_rate_line(tmp_path):
+    """The command end to end on short runs: files, and on the paper set the line at the step
+    rate (the edge eigenvalue there is the real front creep eigenvalue)."""
+    import json
+    from validation import solver_artifact as sa
+    out = tmp_path / "sa"
+    assert sa.main(["--quick", "--out", str(out)]) == 0
+    doc = json.loads((out / "solver_artifact.json").read_text())
+    for f in doc["figures"]:
+        assert (out / f).stat().st_size > 1000
+    assert "What the paper's integrator does" in (out / "solver_artifact.md").read_text()
+    rows = doc["speed_study_10t"]["paper set"]
+    r50 = next(r for r in rows if r["speed_kmh"] == 50.0)
+    assert r50["edge_frequency_hz"] < 1.0                     # a real eigenvalue on the edge
+    assert r50["line_hz"] == pytest.approx(r50["step_rate_hz"], rel=0.05)
+    tol = doc["tolerance_study"]["estimates"]["rows"]
+    assert tol[1]["rms_front_m_s2"] < 0.3 * tol[0]["rms_front_m_s2"]   # shrinks with the tolerance

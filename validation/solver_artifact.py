@@ -8,7 +8,7 @@ stability region; the numerical solution then carries a sustained oscillation th
 do not have. This command measures, for the estimated parameters (``model/y21_boglab.toml``) and
 for the paper-reproducing set (``model/y21_boglab_paper.toml``):
 
-1. Tolerance study, 50 km/h and 10 t: the line (frequency of the largest PSD peak above 20 Hz of
+1. Tolerance study, 50 km/h and 10 t (and, for the paper set, AbsTol loosened at RelTol 1e-3): the line (frequency of the largest PSD peak above 20 Hz of
    the front axle-box vertical acceleration), its RMS, front/rear ratio and the front wheelset's
    yaw amplitude for RelTol 1e-3 down to 1e-8, with AbsTol = 1e-3 RelTol (the ratio of MATLAB's
    defaults 1e-3 / 1e-6; AbsTol/RelTol is the error scale of every coordinate smaller than it, so
@@ -237,6 +237,25 @@ def tolerance_study(kind, params, duration, pairs, log):
     first = case.run(duration, "paper", *pairs[0])
     eig = eigen_table(case, rows[0]["median_step_s"])
     return case, rows, conv, spectra, first, eig
+
+
+ABSTOLS = (1e-6, 1e-4, 1e-2)
+
+
+def abstol_study(kind, params, duration, log, abstols=ABSTOLS):
+    """RelTol 1e-3 (MATLAB's default) with AbsTol loosened from its default: how the size and
+    shape of the line depend on the setting the paper did not report."""
+    case = Case(kind, params, 50.0, 10.0)
+    rows = []
+    for atol in abstols:
+        m, _ = measure(case, case.run(duration, "paper", 1e-3, atol), duration)
+        m.update(rtol=1e-3, atol=atol)
+        rows.append(m)
+        log(f"  AbsTol {atol:7.0e}: line {m['line_hz']:.1f} Hz (1/h {m['step_rate_hz']:.1f} Hz), "
+            f"peaks {', '.join(f'{x:.0f}' for x in m['peaks_hz_by_power'][:4])} Hz, front RMS "
+            f"{m['rms_front_m_s2']:.3g} m/s^2, front/rear {m['front_rear_ratio']:.2f}, yaw1 "
+            f"amplitude {m['yaw1_amplitude_rad']:.2e} rad")
+    return rows
 
 
 def speed_study(kind, params, speeds, load, duration, log):
@@ -514,6 +533,10 @@ def main(argv=None):
         study[name] = {"rows": rows, "converged": conv, "eigenvalues": eig}
         steps_res[name] = (first, eig)
         spectra[name] = sp
+        if name == "paper set":
+            log(f"{name}: AbsTol study at 50 km/h, 10 t")
+            study[name]["abstol"] = abstol_study(args.model, params, dur, log,
+                                                 ABSTOLS[::2] if args.quick else ABSTOLS)
         log(f"{name}: speed study at 10 t (does the line follow the step?)")
         speed_rows[name] = speed_study(args.model, params, speeds, 10.0, dur, log)
         log(f"{name}: speed x load with the paper's solver")
@@ -524,6 +547,7 @@ def main(argv=None):
     doc = {"model": args.model, "duration_s": dur, "operating_point": {"speed_kmh": 50.0, "load_t": 10.0},
            "tolerance_pairs": pairs, "paper": PAPER, "sets": {k: str(v.relative_to(ROOT)) for k, v in sets.items()},
            "tolerance_study": {k: {"rows": v["rows"], "converged": v["converged"]} for k, v in study.items()},
+           "abstol_study_paper_set": study["paper set"].get("abstol"),
            "eigenvalues_at_median_step": {k: v["eigenvalues"][:12] for k, v in study.items()},
            "speed_study_10t": speed_rows,
            "speed_load": {k: {"rows": v[0], "thresholds": v[1], "law": v[2]} for k, v in sl.items()},
@@ -579,6 +603,16 @@ def report(doc):
               + ", ".join(f"{v if v is not None else 'none'} km/h at {float(t):g} t"
                           for t, v in sw.get("speed_kmh_by_load_t", {}).items())
               + f"; V_switch ~ Q^{_f(sw.get('exponent'), '{:.2f}')}.", ""]
+    ab = doc.get("abstol_study_paper_set") or []
+    if ab:
+        L += ["## paper set: AbsTol at RelTol 1e-3, 50 km/h, 10 t", "",
+              "| AbsTol | 1/h (Hz) | line (Hz) | strongest peaks (Hz) | front RMS (m/s^2) | front/rear | yaw1 amplitude (rad) |",
+              "|---|---|---|---|---|---|---|"]
+        for r in ab:
+            L.append(f"| {r['atol']:g} | {r['step_rate_hz']:.1f} | {_f(r['line_hz'], '{:.1f}')} | "
+                     f"{', '.join(f'{x:.0f}' for x in r['peaks_hz_by_power'][:4])} | "
+                     f"{r['rms_front_m_s2']:.3g} | {r['front_rear_ratio']:.3g} | {r['yaw1_amplitude_rad']:.3g} |")
+        L += [""]
     L += ["## Conclusions (measured)", "", "```", json.dumps(doc["conclusions"], indent=1, default=str), "```", ""]
     return "\n".join(L)
 
