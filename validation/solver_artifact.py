@@ -507,7 +507,7 @@ def build_parser():
     ap.add_argument("--duration", type=cli.Number("s", 0.05, 20.0), default=1.0,
                     help="simulated time of each run (the second half is analysed)")
     ap.add_argument("--quick", action="store_true",
-                    help="0.3 s runs on a small grid (for tests; lines are then coarse)")
+                    help="0.6 s runs on a small grid (for tests; lines are then coarse)")
     return ap
 
 
@@ -515,7 +515,7 @@ def main(argv=None):
     from scenarios import cli
     args = build_parser().parse_args(argv)
     out = Path(args.out)
-    dur = 0.3 if args.quick else args.duration
+    dur = 0.6 if args.quick else args.duration
     pairs = TOLERANCES[:2] if args.quick else TOLERANCES
     speeds = (50.0, 90.0) if args.quick else tuple(float(v) for v in range(20, 131, 10))
     loads = (10.0,) if args.quick else (4.0, 10.0, 20.0)
