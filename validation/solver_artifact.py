@@ -352,7 +352,7 @@ def threshold_law(thr, rows):
 
 
 # ---------------------------------------------------------------------------------------------
-def figures(out, study, steps_res, eig_est, spectra, speed_rows, sl):
+def figures(out, study, steps_res, spectra, speed_rows, sl):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -542,7 +542,7 @@ def main(argv=None):
         log(f"{name}: speed x load with the paper's solver")
         sl[name] = speed_load(args.model, params, sweep_speeds, loads, dur, log)
     cli.make_output_dir(out)
-    files = figures(out, study, steps_res, None, spectra, speed_rows, sl)
+    files = figures(out, study, steps_res, spectra, speed_rows, sl)
     concl = _conclusions(study, speed_rows, sl)
     doc = {"model": args.model, "duration_s": dur, "operating_point": {"speed_kmh": 50.0, "load_t": 10.0},
            "tolerance_pairs": pairs, "paper": PAPER, "sets": {k: str(v.relative_to(ROOT)) for k, v in sets.items()},
