@@ -111,10 +111,13 @@ def test_mass_matrix_kinetic_energy(ref):
     assert 0.5 * qt @ ref.mass_matrix(q) @ qt == pytest.approx(T, rel=1e-8)
 
 
-def test_short_crosscheck(tmp_path):
-    """Both models, 0.05 s: statics 1e-6, frequencies 0.1 %, histories 1 % of range."""
+@pytest.mark.parametrize("params", [None, "model/y21_boglab_paper.toml"])
+def test_short_crosscheck(tmp_path, params):
+    """Both models, 0.05 s: statics 1e-6, frequencies 0.1 %, histories 1 % of range; also with
+    the paper set, whose flexible supports and reduced creep coefficients each model implements
+    on its own."""
     from validation.crosscheck import TOL, run
-    rep = run(duration=0.05, out=tmp_path)
+    rep = run(duration=0.05, out=tmp_path, params=params)
     assert rep["statics"]["max_rel_diff_coordinates"] <= TOL["static_rel"]
     assert rep["statics"]["max_rel_diff_normal_forces"] <= TOL["static_rel"]
     assert rep["modes"]["max_freq_rel_diff"] <= TOL["freq_rel"]
