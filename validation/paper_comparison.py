@@ -211,6 +211,15 @@ def add_thresholds(add, sw, grid, why_none, what):
                 f"({grid}){what}")
 
 
+def add_grows_with_load(add, sw):
+    """The target "RMS grows with load": matched when at 75 % of the sweep speeds or more the
+    front RMS does not decrease with load."""
+    g = sw.get("grows_with_load_frac") if sw else None
+    add("rms_grows_with_load", None if g is None else f"{g:.0%} of speeds",
+        "share of the sweep speeds at which the front RMS does not decrease with load",
+        verdict="not comparable" if g is None else ("matched" if g >= 0.75 else "not matched"))
+
+
 def build_table(nm, modal, sw, quick, duration, sweep_duration, sweep_grid):
     """The list of {"name", "paper", "ours", "rel_diff", "verdict", "note"}."""
     decays = nm["front_box_acc_amplitude_m_s2"] < 0.05   # no sustained oscillation in our model
@@ -291,10 +300,7 @@ def build_table(nm, modal, sw, quick, duration, sweep_duration, sweep_grid):
         add(name, sw.get(key) if sw else None,
             f"maximum over the {grid} (RMS window after min(1 s, 20 %) of the run); "
             + (why_decay if decays else ""))
-    g = sw.get("grows_with_load_frac") if sw else None
-    add("rms_grows_with_load", None if g is None else f"{g:.0%} of speeds",
-        "share of the sweep speeds at which the front RMS does not decrease with load",
-        verdict="not comparable" if g is None else ("matched" if g >= 0.75 else "not matched"))
+    add_grows_with_load(add, sw)
     r1 = nm["rms"]["ab1L"] / nm["rms"]["ab1R"]
     r2 = nm["rms"]["ab2R"] / nm["rms"]["ab2L"]
     fr1 = sw.get("frac_1L_gt_1R") if sw else None
@@ -359,10 +365,7 @@ def build_paper_solver_column(nm, sw, duration, sweep_duration, sweep_grid, sett
                    "speed instead of vanishing (validation.solver_artifact measures the switch)", "")
     for key, name in (("max_rms_front", "max_rms_front_m_s2"), ("max_rms_rear", "max_rms_rear_m_s2")):
         add(name, sw.get(key) if sw else None, f"maximum over the {grid}")
-    g = sw.get("grows_with_load_frac") if sw else None
-    add("rms_grows_with_load", None if g is None else f"{g:.0%} of speeds",
-        "share of the sweep speeds at which the front RMS does not decrease with load",
-        verdict="not comparable" if g is None else ("matched" if g >= 0.75 else "not matched"))
+    add_grows_with_load(add, sw)
     r1 = nm["rms"]["ab1L"] / nm["rms"]["ab1R"]
     r2 = nm["rms"]["ab2R"] / nm["rms"]["ab2L"]
     col["front_left_gt_front_right"] = (f"RMS ab1L/ab1R = {r1:.4f} (nominal)",
