@@ -35,6 +35,8 @@ import re
 from pathlib import Path
 
 RIGS = ("two-roller", "one-roller", "both-driven", "track")   # = model.bogie.RIGS
+SOLVERS = ("converged", "paper")          # BogieModel.simulate(solver=...)
+STARTS = ("equilibrium", "reference")     # = model.solver.STARTS
 RESULTS = Path("results")
 NEGATIVE_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.I)
 
@@ -393,7 +395,7 @@ class Parser(argparse.ArgumentParser):
 
     def add_solver(self):
         """--solver, --rtol, --atol, --start: the time integration and the initial state."""
-        self.add_argument("--solver", choices=("converged", "paper"), default="converged",
+        self.add_argument("--solver", choices=SOLVERS, default="converged",
                           help="time integration: 'converged' = DOPRI5 with the step capped inside "
                                "its stability region (results independent of the tolerance); "
                                "'paper' = MATLAB ode45's step-size control, as the paper integrated "
@@ -405,7 +407,7 @@ class Parser(argparse.ArgumentParser):
                           default=None,
                           help="absolute tolerance on every coordinate and velocity (default: "
                                "1e-8 with --solver converged, 1e-6 with --solver paper)")
-        self.add_argument("--start", choices=("equilibrium", "reference"), default="equilibrium",
+        self.add_argument("--start", choices=STARTS, default="equilibrium",
                           help="initial state: 'equilibrium' = static equilibrium plus the default "
                                "perturbation (y1 = 0.1 mm, psi1 = 0.1 mrad); 'reference' = the "
                                "unloaded reference configuration q = 0 (load and gravity act from "

@@ -21,16 +21,13 @@ psd_peaks_hz lists each box's PSD peaks strongest first.
 from __future__ import annotations
 
 import json
-import math
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-SOLVERS = ("converged", "paper")
-STARTS = ("equilibrium", "reference")
-DEFAULT_ATOL = {"converged": 1e-8, "paper": 1e-6}
+DEFAULT_ATOL = {"converged": 1e-8, "paper": 1e-6}   # per solver, when atol is None
 
 
 # units of summary.json: keys without a unit suffix, and the entries of mixed-unit dicts
@@ -96,12 +93,12 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
 
     if solver == "paper":
         rtol = 1e-3 if rtol is None else rtol
-        atol = 1e-6 if atol is None else atol
+        atol = DEFAULT_ATOL["paper"] if atol is None else atol
         kw = {"rtol": rtol}
     else:
         if rtol is not None:
             raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
-        atol = 1e-8 if atol is None else atol
+        atol = DEFAULT_ATOL["converged"] if atol is None else atol
         kw = {}
     res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
                          start=start, perturbation=perturbation, **kw)
@@ -219,11 +216,10 @@ def build_parser():
 def main(argv=None):
     ap = build_parser()
     a = ap.parse_args(argv)
-    atol = a.atol if a.atol is not None else DEFAULT_ATOL[a.solver]
     ap.check_solver(a)
     from model.solver import DivergenceError
     try:
-        run(a.speed, a.load, a.duration, a.params, a.out, a.rig, atol=atol, quiet=a.quiet,
+        run(a.speed, a.load, a.duration, a.params, a.out, a.rig, atol=a.atol, quiet=a.quiet,
             solver=a.solver, rtol=a.rtol, start=a.start)
     except DivergenceError as err:
         ap.diverged(err)

@@ -35,12 +35,11 @@ import threading
 import time
 from pathlib import Path
 
+from scenarios.cli import RIGS, SOLVERS, STARTS  # noqa: F401 - one definition for every command
+
 SWEEP_SCHEMA = 2          # bump when the summary of a case or the stored record changes
 F_OUT = 5000.0            # output rate of a case (Hz)
 BOX_KEYS = ("ab1L", "ab1R", "ab2L", "ab2R")
-RIGS = ("two-roller", "one-roller", "both-driven", "track")  # = model.bogie.RIGS (no exudyn import)
-SOLVERS = ("converged", "paper")
-STARTS = ("equilibrium", "reference")
 SOLVER_DEFAULTS = {"solver": "converged", "rtol": None, "atol": None, "start": "equilibrium"}
 ROOT = Path(__file__).resolve().parents[1]
 RUN_LOG_ENV = "BOGLAB_SWEEP_RUN_LOG"

@@ -113,3 +113,10 @@ def test_rigs_match_the_model():
     from model.bogie import RIGS
     from scenarios import cli
     assert cli.RIGS == RIGS
+
+
+def test_starts_match_the_model():
+    """scenarios.cli.STARTS is the model's list of initial states."""
+    from model.solver import STARTS
+    from scenarios import cli
+    assert cli.STARTS == STARTS
