@@ -221,8 +221,10 @@ def measure(case, res, duration, t_from=None):
 def tolerance_study(kind, params, duration, pairs, log):
     case = Case(kind, params, 50.0, 10.0)
     rows, spectra = [], {}
+    first = None
     for rtol, atol in pairs:
         res = case.run(duration, "paper", rtol, atol)
+        first = first or res          # MATLAB's defaults: its step history is plotted
         m, sp = measure(case, res, duration)
         m.update(rtol=rtol, atol=atol)
         rows.append(m)
@@ -234,7 +236,6 @@ def tolerance_study(kind, params, duration, pairs, log):
     conv, sp = measure(case, res, duration)
     spectra["converged"] = sp["z1L"]
     log(f"  converged: line {conv['line_hz']:.1f} Hz, front RMS {conv['rms_front_m_s2']:.2e} m/s^2")
-    first = case.run(duration, "paper", *pairs[0])
     eig = eigen_table(case, rows[0]["median_step_s"])
     return case, rows, conv, spectra, first, eig
 
@@ -258,48 +259,65 @@ def abstol_study(kind, params, duration, log, abstols=ABSTOLS):
     return rows
 
 
-def speed_study(kind, params, speeds, load, duration, log):
+def paper_runs(kind, params, speeds, loads, duration, log):
+    """The paper's solver at every (load, speed): {(load, speed): (case, result or None, error,
+    eigen_table)}; a run that diverges is kept as an error (a result of the study, not a crash).
+    The eigenvalues are sorted by their stability edge, which does not depend on the step."""
+    runs = {}
+    for load in loads:
+        for v in speeds:
+            case = Case(kind, params, v, load)
+            try:
+                res, err = case.run(duration, "paper"), None
+            except Exception as exc:   # noqa: BLE001
+                res, err = None, str(exc)[:200]
+            eig = eigen_table(case, np.median(res["steps"]["h"])) if res is not None else []
+            runs[(float(load), float(v))] = (case, res, err, eig)
+            log(f"  {load:4.0f} t {v:5.0f} km/h: " + (f"edge {1e3 * eig[0]['edge_step_s']:.3f} ms "
+                f"({eig[0]['mode']})" if res is not None else f"diverged: {err}"))
+    return runs
+
+
+def speed_study(runs, load, duration, log):
+    """Line, step rate and edge mode against speed at one load (second half of each run)."""
     out = []
-    for v in speeds:
-        case = Case(kind, params, v, load)
-        res = case.run(duration, "paper")
+    for (ld, v), (case, res, err, eig) in sorted(runs.items()):
+        if ld != load or res is None:
+            continue
         m, _ = measure(case, res, duration)
-        eig = eigen_table(case, m["median_step_s"])
         e = eig[0]
-        m.update(speed_kmh=float(v), load_t=float(load), edge_mode=e["mode"],
+        m.update(speed_kmh=v, load_t=ld, edge_mode=e["mode"],
                  edge_frequency_hz=e["frequency_hz"], edge_real_1_s=e["real_1_s"],
                  edge_step_s=e["edge_step_s"], edge_damping_ratio=e["damping_ratio"])
         out.append(m)
-        log(f"  {v:5.0f} km/h {load:4.0f} t: median h {1e3 * m['median_step_s']:.3f} ms "
+        log(f"  {v:5.0f} km/h {ld:4.0f} t: median h {1e3 * m['median_step_s']:.3f} ms "
             f"(edge {1e3 * e['edge_step_s']:.3f} ms, {e['mode']}), 1/h {m['step_rate_hz']:.1f} Hz, "
             f"line {m['line_hz']:.1f} Hz, front RMS {m['rms_front_m_s2']:.2e}")
     return out
 
 
-def speed_load(kind, params, speeds, loads, duration, log):
+def speed_load(runs, duration, log):
+    """RMS map (after the sweep's transient window), thresholds by the sweep's rule and the
+    speeds at which the creep eigenvalue leaves the stability edge."""
     from model.postprocess import transient_end
     from scenarios.sweep import thresholds
     rows = []
-    for load in loads:
-        for v in speeds:
-            case = Case(kind, params, v, load)
-            try:
-                res = case.run(duration, "paper")
-                m, _ = measure(case, res, duration, t_from=transient_end(duration))
-                status = "ok"
-            except Exception as err:   # a diverged case is a result of the sweep, not a crash
-                m, status = {"rms_front_m_s2": math.nan, "rms_rear_m_s2": math.nan,
-                             "error": str(err)[:200]}, "diverged"
-            edge = eigen_table(case, m["median_step_s"])[0] if status == "ok" else {}
-            rows.append({"speed_kmh": float(v), "load_t": float(load), "status": status,
-                         "rms_front": m["rms_front_m_s2"], "rms_rear": m["rms_rear_m_s2"],
-                         "line_hz": m.get("line_hz"), "median_step_s": m.get("median_step_s"),
-                         "step_rate_hz": m.get("step_rate_hz"),
-                         "edge_is_real": bool(edge and edge["frequency_hz"] < 1.0),
-                         "edge_mode": edge.get("mode"),
-                         "wheel_load_front_N": _wheel_load(case)})
-            log(f"  {load:4.0f} t {v:5.0f} km/h: front RMS {m['rms_front_m_s2']:.2e} m/s^2, "
-                f"line {m.get('line_hz') or float('nan'):.1f} Hz ({status})")
+    for (load, v), (case, res, err, eig) in sorted(runs.items()):
+        if res is not None:
+            m, _ = measure(case, res, duration, t_from=transient_end(duration))
+            status = "ok"
+        else:
+            m, status = {"rms_front_m_s2": math.nan, "rms_rear_m_s2": math.nan, "error": err}, "diverged"
+        edge = eig[0] if eig else {}
+        rows.append({"speed_kmh": v, "load_t": load, "status": status,
+                     "rms_front": m["rms_front_m_s2"], "rms_rear": m["rms_rear_m_s2"],
+                     "line_hz": m.get("line_hz"), "median_step_s": m.get("median_step_s"),
+                     "step_rate_hz": m.get("step_rate_hz"),
+                     "edge_is_real": bool(edge and edge["frequency_hz"] < 1.0),
+                     "edge_mode": edge.get("mode"),
+                     "wheel_load_front_N": _wheel_load(case)})
+        log(f"  {load:4.0f} t {v:5.0f} km/h: front RMS {m['rms_front_m_s2']:.2e} m/s^2, "
+            f"line {m.get('line_hz') or float('nan'):.1f} Hz ({status})")
     thr = thresholds(rows)
     law = threshold_law(thr, rows)
     law["switch"] = switch_speeds(rows)
@@ -519,7 +537,6 @@ def main(argv=None):
     pairs = TOLERANCES[:2] if args.quick else TOLERANCES
     speeds = (50.0, 90.0) if args.quick else tuple(float(v) for v in range(20, 131, 10))
     loads = (10.0,) if args.quick else (4.0, 10.0, 20.0)
-    sweep_speeds = (50.0, 90.0) if args.quick else tuple(float(v) for v in range(20, 131, 10))
 
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
@@ -537,10 +554,12 @@ def main(argv=None):
             log(f"{name}: AbsTol study at 50 km/h, 10 t")
             study[name]["abstol"] = abstol_study(args.model, params, dur, log,
                                                  ABSTOLS[::2] if args.quick else ABSTOLS)
+        log(f"{name}: the paper's solver over speed x load")
+        runs = paper_runs(args.model, params, speeds, loads, dur, log)
         log(f"{name}: speed study at 10 t (does the line follow the step?)")
-        speed_rows[name] = speed_study(args.model, params, speeds, 10.0, dur, log)
-        log(f"{name}: speed x load with the paper's solver")
-        sl[name] = speed_load(args.model, params, sweep_speeds, loads, dur, log)
+        speed_rows[name] = speed_study(runs, 10.0, dur, log)
+        log(f"{name}: speed x load: RMS, thresholds, switch speeds")
+        sl[name] = speed_load(runs, dur, log)
     cli.make_output_dir(out)
     files = figures(out, study, steps_res, spectra, speed_rows, sl)
     concl = _conclusions(study, speed_rows, sl)
@@ -576,7 +595,7 @@ def report(doc):
         c = st["converged"]
         L.append(f"| converged solver | | | | | {_f(c['line_hz'], '{:.1f}')} | {c['rms_front_m_s2']:.3g} | "
                  f"{c['front_rear_ratio']:.3g} | {c['yaw1_amplitude_rad']:.3g} |")
-        L += ["", f"Stiffest eigenvalues at the median step of the RelTol 1e-3 run:", "",
+        L += ["", "Stiffest eigenvalues at the median step of the RelTol 1e-3 run:", "",
               "| eigenvalue (1/s) | f (Hz) | zeta | stability edge (ms) | h abs(lambda) | abs R | mode |",
               "|---|---|---|---|---|---|---|"]
         for e in doc["eigenvalues_at_median_step"][name][:6]:
