@@ -7,12 +7,22 @@
 * The creep reduction factor k (f = k G a b C): in FASTSIM's adhesion regime every creep force
   is proportional to 1/L = G C / (8 a / 3), so k scales the creep forces exactly."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from contact.wheelset import support_series_force
 from validation.reference_ode import _series_hertz
+
+
+def _params_with(folder, name, value, unit):
+    """The estimates file with one [contact] parameter added (the reference ODE reads files)."""
+    src = (Path(__file__).resolve().parents[1] / "model" / "y21_boglab.toml").read_text()
+    f = Path(folder) / "params.toml"
+    f.write_text(src.replace("[contact]\n", f"[contact]\n{name} = {{ value = {value!r}, unit = "
+                             f"\"{unit}\", source = \"estimate\", note = \"test\" }}\n"))
+    return str(f)
 
 
 @pytest.mark.parametrize("kh", [1e10, 2.4e11])
@@ -32,7 +42,7 @@ def test_rigid_support_is_plain_hertz():
     assert support_series_force(d, kh, 1.0) == pytest.approx(1.0 * d, rel=1e-6)
 
 
-def test_exudyn_and_reference_statics_with_flexible_supports():
+def test_exudyn_and_reference_statics_with_flexible_supports(tmp_path):
     from model.bogie import BogieModel
     from model.parameters import load_parameters
     from validation.reference_ode import ReferenceModel
@@ -48,18 +58,12 @@ def test_exudyn_and_reference_statics_with_flexible_supports():
     wheel_load = m.loads.wheel_front
     extra = wheel_load / (2 * math.cos(delta)) / 1e8 / math.cos(delta)
     assert q_rigid[i] - q[i] == pytest.approx(extra, rel=2e-2)
-    import tempfile, pathlib
-    src = pathlib.Path("model/y21_boglab.toml").read_text()
-    with tempfile.TemporaryDirectory() as tmp:
-        f = pathlib.Path(tmp) / "p.toml"
-        f.write_text(src.replace("[contact]\n", "[contact]\nsupport_stiffness = { value = 1.0e8, "
-                                 "unit = \"N/m\", source = \"estimate\", note = \"test\" }\n"))
-        r = ReferenceModel(str(f), 50.0, 10.0)
-        qr = r.static_equilibrium()
+    qr = ReferenceModel(_params_with(tmp_path, "support_stiffness", 1e8, "N/m"), 50.0,
+                        10.0).static_equilibrium()
     assert np.max(np.abs(q - qr)) < 1e-9
 
 
-def test_creep_reduction_scales_flexibilities_and_linear_creep_forces():
+def test_creep_reduction_scales_flexibilities_and_linear_creep_forces(tmp_path):
     from model.bogie import BogieModel
     from model.parameters import load_parameters
     from contact.fastsim import fastsim_kernel
@@ -77,13 +81,7 @@ def test_creep_reduction_scales_flexibilities_and_linear_creep_forces():
     fk = np.array(fastsim_kernel(a, b, 1e-6, 2e-6, 0.0, N, mu, *(x / k for x in L), 40, 12))
     np.testing.assert_allclose(fk[:2], k * f1[:2], rtol=1e-9)
     # the reference model applies the same factor on its own
-    import pathlib, tempfile
-    src = pathlib.Path("model/y21_boglab.toml").read_text()
-    with tempfile.TemporaryDirectory() as tmp:
-        f = pathlib.Path(tmp) / "p.toml"
-        f.write_text(src.replace("[contact]\n", "[contact]\ncreep_reduction = { value = 0.6, "
-                                 "unit = \"-\", source = \"estimate\", note = \"test\" }\n"))
-        r_red = ReferenceModel(str(f), 50.0, 10.0)
+    r_red = ReferenceModel(_params_with(tmp_path, "creep_reduction", k, "-"), 50.0, 10.0)
     r_full = ReferenceModel(None, 50.0, 10.0)
     for col in (C_L1, C_L2, C_L3):
         np.testing.assert_allclose(r_red.ct[:, col], r_full.ct[:, col] / k, rtol=1e-14)
