@@ -22,13 +22,14 @@ CPU time of the integration, evaluations, us per evaluation, real-time factor; m
 """
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import statistics
 import subprocess
 import sys
 import time
+
+import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -65,14 +66,12 @@ def _variant_model(name, ref):
             mbs.AddSensor(SensorBody(bodyNumber=m.state_object, storeInternal=True,
                                      outputVariableType=ovt, writeToFile=False))
     if level < 1:
-        import numpy as np
         limit = solver.LIMITS["translation"]
 
         def post_step(mbs_, t):
             return bool(np.max(np.abs(mbs_.systemData.GetODE2Coordinates())) <= limit)
         mbs.SetPostStepUserFunction(post_step)
     if level >= 3:
-        import numpy as np
         zero = np.zeros(21)
         uf = (lambda mbs_, t, item, q, qt: zero) if level == 3 else 0
         mbs.ModifyObject(m.state_object, {"forceUserFunction": uf})
@@ -91,7 +90,6 @@ def _tree_system(kind):
     """A system with one kinematic tree of the given kind (or none: 'empty')."""
     import exudyn as exu
     from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
-    import numpy as np
     from model import bodies
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()

@@ -262,7 +262,6 @@ class Scene:
 
     def _static_forces_text(self):
         """The normal forces at the static equilibrium, per support kind (the yardstick for labels)."""
-        from contact.geometry import ROLLER
         f = self._contact_forces(self.q_static, np.zeros_like(self.q_static))
         kinds = [is_roller for _, _, is_roller in self._supports()]
         parts = []
