@@ -131,6 +131,10 @@ CASES = [
     ("paper-workers", "validation.paper_comparison", ["--workers", "0"], ["--workers", "[1, 256]"]),
     ("paper-sweep-duration", "validation.paper_comparison", ["--sweep-duration", "0"], ["--sweep-duration"]),
     ("paper-params", "validation.paper_comparison", ["--params", "F/malformed.toml"], ["--params", "malformed.toml"]),
+    ("mechanisms-duration", "validation.physical_mechanisms", ["--duration", "0"], ["--duration", "[0.2, 10]", " s"]),
+    ("mechanisms-params", "validation.physical_mechanisms", ["--params", "F/range.toml"], ["--params", "poisson"]),
+    ("mechanisms-params-missing", "validation.physical_mechanisms", ["--params", "F/nothing.toml"], ["--params", "nothing.toml", "not found"]),
+    ("mechanisms-out-file", "validation.physical_mechanisms", ["--out", "F/a_file.txt"], ["--out", "a_file.txt"]),
     # benchmarks
     ("bench-model-duration", "benchmarks.bench_model", ["--duration", "0"], ["--duration"]),
     ("bench-model-atol", "benchmarks.bench_model", ["--atol", "tight"], ["--atol", "tight"]),

@@ -17,7 +17,8 @@ COMMANDS = ["scenarios.nominal", "scenarios.sweep", "scenarios.contact_patches",
             "scenarios.defects", "scenarios.lenoir", "scenarios.render", "scenarios.view",
             "validation.crosscheck", "validation.calibrate", "validation.paper_comparison",
             "benchmarks.bench_model", "benchmarks.bench_fastsim", "benchmarks.bench_sweep",
-            "benchmarks.bench_paper_solver", "validation.solver_artifact"]
+            "benchmarks.bench_paper_solver", "validation.solver_artifact",
+            "validation.physical_mechanisms"]
 
 COMMON_UNITS = {"--speed": "[km/h]", "--load": "[t]", "--duration": "[s]"}
 

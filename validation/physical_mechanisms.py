@@ -44,6 +44,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_SET = ROOT / "model" / "y21_boglab_paper.toml"
 LINE_HZ = 168.81
+DOPRI_REAL_EDGE = 3.3066     # h |lambda| at the Dormand-Prince stability edge on the real axis
 POINTS = [(50.0, 10.0), (40.0, 4.0), (70.0, 10.0), (110.0, 20.0)]   # (km/h, t)
 STEEL_DENSITY = 7850.0       # kg/m^3
 ROLLER_WIDTH = 0.20          # m of roller face under each wheel (estimate, not published)
@@ -289,6 +290,9 @@ def spin_study(params, points):
         c = lambda z: [float(z.real), float(z.imag)]   # noqa: E731
         rows.append({"speed_kmh": speed, "load_t": load, "spin_rate_rad_s": model.spin_rate[0],
                      "new_eigenvalue_1_s": c(lam1[k_new]), "new_mode_spin_energy_share": share[k_new],
+                     "ode45_step_rate_on_new_mode_hz": abs(lam1[k_new]) / DOPRI_REAL_EDGE,
+                     "nearest_line_hz": float(near1.imag / (2 * np.pi)),
+                     "max_abs_eigenvalue_without_spin_1_s": float(np.max(np.abs(lam0))),
                      "estimate_kalker_1_s": est["kalker"], "estimate_fastsim_slope_1_s": est["fastsim"],
                      "f11_per_contact_N": f11,
                      "T_omega_N_m_s": info["T_omega"], "static_axle_torque_N_m": info["T0"],
@@ -434,6 +438,7 @@ def conclusions(lc, fs, spin, rollers):
                      "estimates_kalker_1_s": [r["estimate_kalker_1_s"] for r in spin],
                      "estimates_fastsim_slope_1_s": [r["estimate_fastsim_slope_1_s"] for r in spin],
                      "max_real_with_spin_1_s": max(r["max_real_with_spin_1_s"] for r in spin),
+                     "nearest_mode_to_line_hz": [r["nearest_line_hz"] for r in spin],
                      "verdict": "spin adds a real, strongly damped mode; the system stays stable"
                      if max(r["max_real_with_spin_1_s"] for r in spin) < 0 else "unstable with the spin"},
         "idle_rollers": {"max_abs_imag_1_s": max(c["max_abs_imag_1_s"] for r in rollers for c in r["cases"].values()),
@@ -480,15 +485,20 @@ def report(doc):
           "## 3. Free-rolling spin of the front wheelset as a degree of freedom", "",
           "Test: linearisation augmented by I_y dOmega/dt = T_axle (finite differences).", "",
           "| speed (km/h) | load (t) | new eigenvalue (1/s) | estimate -sum(f11) r0^2/(V I_y), Kalker / FASTSIM slope (1/s) | "
-          "nearest 168.81 Hz without / with spin (1/s) | max Re without / with (1/s) |",
-          "|---|---|---|---|---|---|"]
+          "max abs(lambda) spin prescribed (1/s) | ode45 step rate on it abs(lambda)/3.31 (Hz) | mode nearest 168.81 Hz without / with spin (1/s) | its f (Hz) | max Re without / with (1/s) |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for r in doc["spin_dof"]:
         a, b = r["nearest_line_without_spin"], r["nearest_line_with_spin"]
         n = r["new_eigenvalue_1_s"]
         L.append(f"| {r['speed_kmh']:g} | {r['load_t']:g} | {n[0]:.1f} {n[1]:+.1f}j | {r['estimate_kalker_1_s']:.1f} / {r['estimate_fastsim_slope_1_s']:.1f} | "
-                 f"{a[0]:.1f} {a[1]:+.1f}j / {b[0]:.1f} {b[1]:+.1f}j | "
+                 f"{r['max_abs_eigenvalue_without_spin_1_s']:.0f} | {r['ode45_step_rate_on_new_mode_hz']:.0f} | {a[0]:.1f} {a[1]:+.1f}j / {b[0]:.1f} {b[1]:+.1f}j | {r['nearest_line_hz']:.1f} | "
                  f"{r['max_real_without_spin_1_s']:.3g} / {r['max_real_with_spin_1_s']:.3g} |")
-    L += ["", "## 4. Idle rollers driven by friction (linear argument, not a time simulation)", "",
+    L += ["", "Kalker's linear f11 = k G a b C11 ignores the partial slip caused by the static spin "
+          "creepage of the conical wheel on the roller; FASTSIM's slope at the static contact state "
+          "includes it. The spin adds one real, strongly damped mode and leaves every other "
+          "eigenvalue in place. Where it is stiffer than every eigenvalue of the prescribed-spin model, "
+          "an ode45 run with the spin free would settle on it, at the step rate abs(lambda)/3.31.", "",
+          "## 4. Idle rollers driven by friction (linear argument, not a time simulation)", "",
           "J dw/dt = -C w, C symmetric positive semidefinite; roller inertia: "
           + doc["rollers"][0]["roller_inertia_note"] + f" = {doc['rollers'][0]['roller_inertia_kg_m2']:.2f} kg m^2.", "",
           "| speed (km/h) | load (t) | case | eigenvalues (1/s) | max abs Im (1/s) |", "|---|---|---|---|---|"]
