@@ -10,7 +10,7 @@ set model/y21_boglab_paper.toml):
 1. Limit cycle (stick-slip at the rollers, contact loss, flange contact): the Exudyn model with the
    converged solver (DOPRI5 inside its stability region) started from large perturbations of the
    static equilibrium (front wheelset with its axle boxes shifted 1 mm and beyond the flange
-   clearance, yawed by 3 mrad, lifted off the rollers by 1.5 times the static approach) at 50 km/h
+   clearance, yawed by 3 mrad, lifted off the rollers by 1.5 times the static sink) at 50 km/h
    10 t and near the paper's threshold speeds (40 km/h 4 t, 70 km/h 10 t, 110 km/h 20 t).
    Measured on the front axle-box vertical accelerations: early peak, RMS of the last 20 %, their
    ratio, the decay rate of the envelope (least-squares fit of its logarithm), the late dominant
@@ -21,8 +21,9 @@ set model/y21_boglab_paper.toml):
    against creepage, from 0 to 5 times saturation, for several contact ellipses and spins.
 3. The free-rolling spin of the front wheelset as a degree of freedom: the linearisation at the
    static equilibrium augmented by I_y dOmega/dt = T_axle(q, q_t, Omega0 + dOmega) (finite
-   differences of the contact forces); eigenvalues against the analytic spin-creep eigenvalue
-   -sum(f11 r0^2) / (V I_y).
+   differences of the contact forces); eigenvalues against the one-degree-of-freedom spin-creep
+   eigenvalue -sum(f11 r0^2) / (V I_y), with Kalker's linear f11 = k G a b C11 and with FASTSIM's
+   slope at the static contact state (which includes the partial slip the spin creepage causes).
 4. Idle rollers driven by friction: wheelset spin and roller spins coupled by the longitudinal
    creep (an inertia-damper network J dw/dt = -C w); its eigenvalues (a linear argument, not a time
    simulation).
@@ -97,34 +98,39 @@ def contact_states(model, r):
             for k, v in (("flange_contact", fl), ("contact_loss", loss), ("gross_slip", slip))}
 
 
-def envelope_measures(t, acc, window=0.025):
-    """Peak |acc| in the first EARLY of the run, RMS in the last LATE, their ratio, the envelope
-    decay rate sigma (1/s, from a least-squares fit of log(max |acc| per window) after the early
-    part; > 0 decays) and the dominant frequency of the last half (Hz, Welch PSD above 5 Hz)."""
-    from scipy.signal import welch
-    T = t[-1]
-    a = np.max(np.abs(acc), axis=1)
-    early = t <= EARLY * T
-    late = t >= (1 - LATE) * T
-    peak = float(a[early].max())
-    rms = float(np.sqrt(np.mean(acc[late] ** 2)))
-    edges = np.arange(EARLY * T, T + 1e-12, window)
+def envelope(t, a, t0, window):
+    """(window centres, max |a| per window) from t0 to the end (a: max |acc| over the boxes)."""
+    edges = np.arange(t0, t[-1] + 1e-12, window)
     tc, env = [], []
     for lo, hi in zip(edges[:-1], edges[1:]):
         s = (t >= lo) & (t < hi)
         if s.any():
             tc.append(0.5 * (lo + hi))
-            env.append(max(a[s].max(), 1e-300))
+            env.append(max(float(a[s].max()), 1e-300))
+    return tc, env
+
+
+def envelope_measures(t, acc):
+    """Peak |acc| in the first EARLY of the run, RMS in the last LATE, their ratio, the envelope
+    decay rate sigma (1/s, > 0 decays: least-squares fit of log(max |acc|) over 7 windows of the
+    last half, each T/14 long, at 2 s about one period of the slowest line) and the dominant
+    frequency of the last half (Hz, Welch PSD above 5 Hz). acc: (n, k) accelerations."""
+    from scipy.signal import welch
+    T = t[-1]
+    a = np.max(np.abs(acc), axis=1)
+    peak = float(a[t <= EARLY * T].max())
+    rms = float(np.sqrt(np.mean(acc[t >= (1 - LATE) * T] ** 2)))
+    tc, env = envelope(t, a, 0.5 * T, T / 14)
     slope = float(np.polyfit(tc, np.log(env), 1)[0]) if len(tc) >= 3 else math.nan
-    fs = 1.0 / (t[1] - t[0])
     half = t >= 0.5 * T
     x = acc[half, 0] - acc[half, 0].mean()
-    f, P = welch(x, fs, nperseg=min(len(x), 2048))
+    f, P = welch(x, 1.0 / (t[1] - t[0]), nperseg=min(len(x), 8192))
     band = f > 5.0
     f_dom = float(f[band][np.argmax(P[band])]) if band.any() else math.nan
+    tp, ep = envelope(t, a, 0.0, T / 80)
     return {"early_peak_m_s2": peak, "late_rms_m_s2": rms, "late_over_early": rms / peak if peak else math.nan,
             "decay_rate_1_s": -slope, "late_dominant_hz": f_dom,
-            "envelope": {"t": tc, "max_abs_m_s2": env}}
+            "envelope": {"t": tp, "max_abs_m_s2": ep}}
 
 
 def limit_cycle_search(params, duration, quick, log):
@@ -368,7 +374,7 @@ def figures(out, lc, fs, spin, rollers):
     for r in lc:
         if "envelope" in r:
             ax.semilogy(r["envelope"]["t"], r["envelope"]["max_abs_m_s2"],
-                        label=f"{r['speed_kmh']:g} km/h {r['load_t']:g} t, {r['perturbation'][:22]}")
+                        label=f"{r['speed_kmh']:g} km/h {r['load_t']:g} t, {r['perturbation'].split(' (')[0]}")
     ax.set_xlabel("time t (s)")
     ax.set_ylabel("envelope max |front axle-box vertical acceleration| (m/s^2)")
     ax.set_title("Large perturbations, converged solver")
@@ -378,7 +384,7 @@ def figures(out, lc, fs, spin, rollers):
     fig, ax = plt.subplots(figsize=(8, 5))
     for c in fs["curves"]:
         if c["direction_deg"] == 0.0:
-            ax.plot(c["s"], c["F_over_muN"], label=f"{c['contact'][:22]}, spin {c['spin_1_m']:g} 1/m")
+            ax.plot(c["s"], c["F_over_muN"], label=f"{c['contact'].split(' (')[0]}, spin {c['spin_1_m']:g} 1/m")
     ax.set_xlabel("creepage / saturation creepage 3 mu N / (G a b C11) (-)")
     ax.set_ylabel("|F_t| / (mu N) (-)")
     ax.set_title("FASTSIM, constant mu: no falling branch")
@@ -471,8 +477,10 @@ def report(doc):
                  f"{_f(r['late_dominant_hz'], '{:.1f}')} | {cs['flange_contact']['front']:.3f} | "
                  f"{cs['contact_loss']['front']:.3f} / {cs['contact_loss']['rear']:.3f} | "
                  f"{cs['gross_slip']['front']:.3f} / {cs['gross_slip']['rear']:.3f} | {r['verdict']} |")
-    L += ["", f"Shares are fractions of the output samples. Verdict: 'sustained' if the envelope does "
-          f"not decay (rate <= 0) and the late RMS exceeds {SUSTAINED_RATIO:g} of the early peak.", "",
+    L += ["", "Shares are fractions of the output samples. Decay rate: fit of the envelope over the last "
+          f"half. Verdict: 'sustained' if the envelope does not decay there (rate <= 0) and the late "
+          f"RMS exceeds {SUSTAINED_RATIO:g} of the early peak; envelopes near 1e-9 m/s^2 are the "
+          "solver's noise floor (absolute tolerance 1e-8), where the fitted rate means nothing.", "",
           "## 2. Friction characteristic (FASTSIM, constant mu)", "",
           "Mechanism: stick-slip needs a force falling with slip (negative damping). Test: |F_t| "
           "against creepage from 0 to 5x saturation.", "",
@@ -481,7 +489,8 @@ def report(doc):
     for c in doc["fastsim"]["curves"]:
         L.append(f"| {c['contact']} | {1e3 * c['a_m']:.2f} | {1e3 * c['b_m']:.2f} | {1e-3 * c['N_N']:.1f} | "
                  f"{c['spin_1_m']:g} | {c['direction_deg']:g} | {c['min_slope']:.3g} | {c['F_end_over_muN']:.4f} | {c['monotone']} |")
-    L += ["", "Slope in units of mu N per saturation creepage.", "",
+    L += ["", "Slope in units of mu N per saturation creepage; monotone: no decrease larger than "
+          "1e-12 mu N between neighbouring points (the negative minima are round-off at full sliding).", "",
           "## 3. Free-rolling spin of the front wheelset as a degree of freedom", "",
           "Test: linearisation augmented by I_y dOmega/dt = T_axle (finite differences).", "",
           "| speed (km/h) | load (t) | new eigenvalue (1/s) | estimate -sum(f11) r0^2/(V I_y), Kalker / FASTSIM slope (1/s) | "
@@ -516,7 +525,7 @@ def build_parser():
     ap.add_out()
     ap.add_params(default=None, help="parameter file (TOML); default: the paper-reproducing set "
                                      "model/y21_boglab_paper.toml")
-    ap.add_argument("--duration", type=cli.Number("s", 0.2, 10.0), default=1.5,
+    ap.add_argument("--duration", type=cli.Number("s", 0.2, 10.0), default=2.0,
                     help="simulated time of each limit-cycle run (--quick: 0.3 s)")
     ap.add_argument("--quick", action="store_true",
                     help="one operating point, two perturbations, 0.3 s runs (for tests)")
