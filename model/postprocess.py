@@ -1,6 +1,8 @@
 """Post-processing: axle-box accelerations, RMS, Welch PSD and its peaks, the paper's figures 10-15."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.signal import find_peaks, welch
 
@@ -161,6 +163,57 @@ def _fig(plt, rows=1, cols=1, h=3.2):
     return plt.subplots(rows, cols, figsize=(10, h * rows), squeeze=False)
 
 
+def _layout(fig, title_lines=2):
+    """Fixed margins in inches (room for the suptitle's lines, tick labels, axis labels and axes
+    titles): the same result as tight_layout for these figures without its extra text-measuring
+    draw, which took a quarter of the figures' time."""
+    w, h = fig.get_size_inches()
+    rows, cols = fig.axes[0].get_subplotspec().get_gridspec().get_geometry()
+    titled = any(a.get_title() for a in fig.axes if a.get_subplotspec().is_first_row())
+    top, bottom, left, right = 0.3 + 0.22 * title_lines + 0.3 * titled, 0.5, 0.85, 0.3
+    gap_v, gap_h = 0.8, 0.95          # between rows: x label and the next axes' title; columns: y label
+    axes_h = (h - top - bottom - gap_v * (rows - 1)) / rows
+    axes_w = (w - left - right - gap_h * (cols - 1)) / cols
+    fig.subplots_adjust(left=left / w, right=1 - right / w, bottom=bottom / h, top=1 - top / h,
+                        hspace=gap_v / axes_h, wspace=gap_h / axes_w)
+
+
+def _envelope(x, y, n_max=4000):
+    """(x, y) decimated for drawing: the min and the max of y in each of n_max / 2 equal bins, in
+    time order, so that a line plot looks the same at screen resolution (a 10 s run has 50 001
+    samples per curve; the figures are 1100 pixels wide)."""
+    n = len(x)
+    if n <= n_max:
+        return x, y
+    m = n_max // 2
+    k = n // m
+    base = np.arange(m) * k
+    blocks = y[:m * k].reshape(m, k)
+    lo, hi = base + np.argmin(blocks, axis=1), base + np.argmax(blocks, axis=1)
+    idx = np.concatenate((np.sort(np.stack((lo, hi), axis=1), axis=1).ravel(), np.arange(m * k, n)))
+    return x[idx], y[idx]
+
+
+_SUPERSCRIPT = str.maketrans("-0123456789", "\u207b\u2070\u00b9\u00b2\u00b3\u2074\u2075\u2076\u2077\u2078\u2079")
+
+
+def _power_of_ten(value, _pos=None):
+    """Tick label 10^k in plain text with Unicode superscripts (10\u207b\u2075): drawn without
+    mathtext, which took a fifth of the figures' time."""
+    if not value > 0:
+        return ""
+    k = math.log10(value)
+    return "10" + str(int(round(k))).translate(_SUPERSCRIPT) if abs(k - round(k)) < 1e-6 else ""
+
+
+def _log_y(ax):
+    """Logarithmic y axis labelled at the decades (plain-text labels, no minor labels)."""
+    from matplotlib.ticker import FuncFormatter, NullFormatter
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(FuncFormatter(_power_of_ten))
+    ax.yaxis.set_minor_formatter(NullFormatter())
+
+
 TITLES = {
     "fig10_wheelset1_roll_yaw": "Fig. 10: roll and yaw angle of the front wheelset (wheelset 1)",
     "fig11_lateral_displacements": "Fig. 11: lateral displacements of the two wheelsets and the frame",
@@ -217,7 +270,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
 
     def save(fig, name, sub=""):
         fig.suptitle(f"{TITLES[name]} {title}" + (f"\n{sub}" if sub else ""), fontsize=11)
-        fig.tight_layout()
+        _layout(fig, 2 if sub else 1)
         # fast zlib level: the default level 6 took a quarter of the figures' time
         fig.savefig(outdir / (name + ".png"), dpi=110, pil_kwargs={"compress_level": 1})
         plt.close(fig)
@@ -239,20 +292,20 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
         ztext = f"zoom {z0:.2f}-{z1:.2f} s of the sustained response"
     zoom = (t >= z0) & (t <= z1)
     for r, (n, lab) in enumerate((("phi1", "roll"), ("psi1", "yaw"))):
-        ax[r, 0].plot(t, 1e3 * col(n), lw=0.6)
+        ax[r, 0].plot(*_envelope(t, 1e3 * col(n)), lw=0.6)
         if zoom.any():
             ax[r, 1].plot(t[zoom], 1e3 * col(n)[zoom], lw=0.8)
         for c in (0, 1):
             ax[r, c].set_xlabel("time (s)")
             ax[r, c].set_ylabel(f"{lab} angle (mrad)")
             ax[r, c].grid(alpha=0.3)
-    ax[0, 0].set_title("whole run")
-    ax[0, 1].set_title(ztext)
+    ax[0, 0].set_title("whole run", fontsize=10)
+    ax[0, 1].set_title(ztext, fontsize=10)
     save(fig, "fig10_wheelset1_roll_yaw", start)
     # Fig 11: lateral (axial) displacements of the wheelsets and the frame
     fig, ax = _fig(plt, 1, 1, 4)
     for n, lab in (("y1", "front wheelset (1)"), ("y2", "rear wheelset (2)"), ("yF", "frame")):
-        ax[0, 0].plot(t, 1e6 * col(n), lw=0.7, label=lab)
+        ax[0, 0].plot(*_envelope(t, 1e6 * col(n)), lw=0.7, label=lab)
     ax[0, 0].set_xlabel("time (s)")
     ax[0, 0].set_ylabel("lateral displacement (µm)")
     ax[0, 0].legend()
@@ -261,7 +314,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
     # Fig 12: frame angles
     fig, ax = _fig(plt, 3, 1, 2.4)
     for r, (n, lab) in enumerate((("phiF", "roll"), ("thetaF", "pitch"), ("psiF", "yaw"))):
-        ax[r, 0].plot(t, 1e3 * col(n), lw=0.7)
+        ax[r, 0].plot(*_envelope(t, 1e3 * col(n)), lw=0.7)
         ax[r, 0].set_ylabel(f"frame {lab} (mrad)")
         ax[r, 0].set_xlabel("time (s)")
         ax[r, 0].grid(alpha=0.3)
@@ -269,7 +322,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
     # Fig 13: axle-box lateral displacements
     fig, ax = _fig(plt, 1, 1, 4)
     for b in ("1L", "1R", "2L", "2R"):
-        ax[0, 0].plot(t, 1e6 * col("y" + b), lw=0.7, label=box_label("ab" + b))
+        ax[0, 0].plot(*_envelope(t, 1e6 * col("y" + b)), lw=0.7, label=box_label("ab" + b))
     ax[0, 0].set_xlabel("time (s)")
     ax[0, 0].set_ylabel("lateral displacement (µm)")
     ax[0, 0].legend()
@@ -296,7 +349,8 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
         ax[r, 0].grid(alpha=0.3)
     a_all = ax[2, 0]
     for k in acc:
-        a_all.semilogy(t, np.abs(acc[k]) + 1e-300, lw=0.4, label=box_label(k))
+        a_all.semilogy(*_envelope(t, np.abs(acc[k]) + 1e-300), lw=0.4, label=box_label(k))
+    _log_y(a_all)
     a_all.axvspan(w0, w1, color="tab:green", alpha=0.12, label="window shown above")
     if t_ring is not None and t[-1] >= PAPER_WINDOW_S[1]:
         pw = (t >= PAPER_WINDOW_S[0]) & (t <= PAPER_WINDOW_S[1])
@@ -324,6 +378,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
             f, p = src[k]
             sel = (f > 0) & (f <= fmax)
             a.semilogy(f[sel], p[sel] + 1e-300, lw=0.8, label=box_label(k))
+        _log_y(a)
         f, p = src[keys[0]]
         pm = 0.5 * (src[keys[0]][1] + src[keys[1]][1])
         _label_peaks(a, f, pm, 3, fmax)
@@ -344,6 +399,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
             f, p = spectra[k]
             sel = (f > 0) & (f <= fmax)
             a.semilogy(f[sel], p[sel] + 1e-300, lw=0.6, label=box_label(k))
+        _log_y(a)
         a.axhline(level, color="k", lw=0.8, ls=":")
         t0 = transient_end(t[-1])
         a.set_title(f"after the transient ({t0:.3g}-{t[-1]:.3g} s, the window of summary.json's RMS and "
