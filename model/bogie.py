@@ -113,11 +113,13 @@ class BogieModel:
                 suspension.bearing(mbs, m_jour, m_box, p, brg_load),
                 suspension.longitudinal(mbs, m_link, m_jour, p)]
 
-        # --- rig load: two chains pulling the beam above the front axle ---
-        for s in (1.0, -1.0):
-            m = self.frame.marker(mbs, (a, s * p.load_point_lateral, p.load_point_height - h_f))
-            mbs.AddLoad(LoadForceVector(markerNumber=m, loadVector=[0, 0, -0.5 * self.load_n]))
-            self.load_markers.append(m)
+        # --- rig load: two chains pulling the beam above the front axle, each with half the load
+        # (MODEL.md section 3). Two equal parallel forces at body points symmetric about the point
+        # between them have the resultant and the moment of the whole force at that point, in any
+        # position of the frame: one load there is exact and costs one marker evaluation less.
+        m = self.frame.marker(mbs, (a, 0.0, p.load_point_height - h_f))
+        mbs.AddLoad(LoadForceVector(markerNumber=m, loadVector=[0, 0, -self.load_n]))
+        self.load_markers.append(m)
 
         # --- contacts ---
         front_cfg = {"two-roller": "two-roller", "both-driven": "two-roller",

@@ -28,19 +28,23 @@ class DivergenceError(RuntimeError):
                          + ", ".join(f"{n}={v:.3g}" for n, v in zip(STATE_NAMES, self.q)))
 
 
-# name: (Exudyn solver type, error control (adaptive step), stability margin |lambda|max h of the
-#        automatic step). Measured against a tight reference run (README "Speed",
-#        tests/test_model.py); every scenario uses DOPRI5, RK44 is there for that comparison.
+# name: (Exudyn solver type, error control (adaptive step), automatic step). The automatic step is
+# "edge": EDGE_FRACTION of the DOPRI5 stability edge of the stiffest mode (`stable_step`), or a number
+# m: m / |lambda|max. Measured against a tight reference run (README "Speed", tests/test_model.py);
+# every scenario uses DOPRI5, RK44 is there for that comparison.
 INTEGRATORS = {
-    # edge 3.2 (about 3.3 on the imaginary axis); 2.4, 2.6 and 2.8 give the axle-box RMS of the
-    # reference (h = 3e-4 s, atol 1e-10) to 4-5 digits at 10 km/h 20 t, 50 km/h 10 t, 130 km/h 4 t
-    "DOPRI5": (exu.DynamicSolverType.DOPRI5, True, 2.6),
+    "DOPRI5": (exu.DynamicSolverType.DOPRI5, True, "edge"),
     # classical Runge-Kutta at a fixed step: stable to 2.83, but the axle-box modes
     # (-885 +- 3817i 1/s) are damped numerically near that edge: the axle-box RMS is 31 % low at
     # 2.2, 4 % at 1.5, 0.3 % at 1.0, where it needs more evaluations than DOPRI5
     "RK44": (exu.DynamicSolverType.RK44, False, 1.0),
 }
-STABILITY_MARGIN = INTEGRATORS["DOPRI5"][2]
+# DOPRI5's error estimate does not see the stability edge (at the edge of the axle-box modes the
+# RMS is 70 times too large with no rise in rejected steps), so the step is capped below it. 0.9 of
+# the edge gives the axle-box RMS of a reference run (atol 1e-10, h <= 3e-4 s, 3 s) within 4.8e-4
+# at 10 km/h 20 t and 3.2e-5 at 50 km/h 10 t and 130 km/h 4 t, with 5-12 % fewer steps than the
+# earlier fixed 2.6 / |lambda|max (README "Speed").
+EDGE_FRACTION = 0.9
 
 
 def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive=True):
@@ -64,22 +68,62 @@ def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive
     return s
 
 
-def max_eigenvalue(model):
-    """max |eigenvalue| (1/s) of the model linearised at its static equilibrium (cached)."""
-    cached = getattr(model, "_lambda_max", None)
+def dopri5_stability(z):
+    """Stability function of the Dormand-Prince 5(4) pair, which advances with its 5th-order
+    solution: y_{n+1} = R(h lambda) y_n for y' = lambda y (Dormand & Prince 1980; Hairer, Norsett
+    & Wanner, Solving ODEs I, section II.5). R(z) = 1 + z + z^2/2 + ... + z^5/120 + z^6/600."""
+    z = np.asarray(z, dtype=complex)
+    return 1 + z * (1 + z * (1 / 2 + z * (1 / 6 + z * (1 / 24 + z * (1 / 120 + z / 600)))))
+
+
+def stability_edge(lam, tol=1e-9):
+    """h |lambda| at the DOPRI5 stability edge along the ray of the eigenvalue lam: the largest
+    rho such that |R(s lam / |lam|)| <= 1 + tol for all 0 < s <= rho (inf for Re(lam) >= 0, whose
+    growth is physical and followed by the error control, not a stability limit of the method).
+    On the negative real axis 3.3066; for the axle-box modes (damping ratio 0.23) about 3.06."""
+    lam = complex(lam)
+    if lam.real >= 0.0 or lam == 0:
+        return math.inf
+    u = lam / abs(lam)
+    rho = np.linspace(0.0, 4.0, 4001)[1:]          # the region lies inside |z| < 3.5
+    out = np.nonzero(np.abs(dopri5_stability(rho * u)) > 1 + tol)[0]
+    if out.size == 0:
+        return math.inf
+    lo, hi = (rho[out[0] - 1] if out[0] > 0 else 0.0), rho[out[0]]
+    for _ in range(50):                               # bisection to the crossing
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if abs(dopri5_stability(mid * u)) <= 1 + tol else (lo, mid)
+    return float(lo)
+
+
+def eigenvalues(model):
+    """Eigenvalues (1/s) of the model linearised at its static equilibrium (cached per equilibrium)."""
+    cached = getattr(model, "_eigenvalues", None)
     if cached is not None and cached[0] is getattr(model, "q_static", None):
         return cached[1]
-    from model.linearize import linearize, eigenvalues
+    from model import linearize
     q = getattr(model, "q_static", None)
     if q is None:
         q = model.static_equilibrium()
-    lam = float(np.max(np.abs(eigenvalues(*linearize(model, q)))))
-    model._lambda_max = (model.q_static, lam)
+    lam = np.asarray(linearize.eigenvalues(*linearize.linearize(model, q)))
+    model._eigenvalues = (model.q_static, lam)
     return lam
 
 
-def stable_step(model, margin=STABILITY_MARGIN):
-    """Largest safe explicit step: margin / max |eigenvalue| of the linearised model (s)."""
+def max_eigenvalue(model):
+    """max |eigenvalue| (1/s) of the model linearised at its static equilibrium (cached)."""
+    return float(np.max(np.abs(eigenvalues(model))))
+
+
+def stable_step(model, margin="edge"):
+    """Largest safe explicit step (s). margin "edge": EDGE_FRACTION of the smallest DOPRI5
+    stability edge over the linearised model's eigenvalues, min over lambda of
+    `stability_edge`(lambda) / |lambda| (the stiffest mode is not always the one with the largest
+    |lambda|: a real creep eigenvalue has a wider edge than a damped oscillatory mode of the same
+    size); a number m: m / max |lambda|."""
+    lam = eigenvalues(model)
+    if margin == "edge":
+        return float(EDGE_FRACTION * min(stability_edge(x) / abs(x) for x in lam if x != 0))
     return float(margin / max_eigenvalue(model))
 
 
@@ -121,10 +165,11 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     integrator: a key of INTEGRATORS: "DOPRI5" (the default, adaptive with error control: wheel-flat
     impacts and flange contact shorten its step) or a fixed-step method for comparisons.
     max_step (s): the adaptive step limit for DOPRI5, the step for the fixed-step methods.
-    "auto" = margin / |lambda|_max of the model linearised at its static equilibrium (margin per
-    integrator in INTEGRATORS): DOPRI5's error estimate does not notice the stability edge of the
-    stiff axle-box modes (measured: at h = 8e-4 s the axle-box RMS is 70 times too large with no
-    rise in rejected steps), so the step is capped inside the stability region.
+    "auto" = `stable_step` of the model linearised at its static equilibrium (per integrator in
+    INTEGRATORS; for DOPRI5 EDGE_FRACTION of its stability edge): DOPRI5's error estimate does not
+    notice the stability edge of the stiff axle-box modes (measured: at h = 8e-4 s the axle-box RMS
+    is 70 times too large with no rise in rejected steps), so the step is capped inside the
+    stability region.
     atol (absolute tolerance) applies to DOPRI5 only.
     The sensors store every step and the result is resampled by cubic splines on a uniform grid at
     f_out (Hz). start: "equilibrium" or "reference" (see `start_state`).

@@ -96,8 +96,8 @@ def _energy(m, q, qt):
         V += 0.5 * np.sum(np.array(k) * (d - np.array(o)) ** 2)
     for body in [m.frame, *m.wheelsets, *m.boxes.values()]:
         V += body_mass(m, body) * G * (body.position[2] + q[body.index])
-    for mk in m.load_markers:
-        V += 0.5 * m.load_n * mbs.GetMarkerOutput(mk, exu.OutputVariableType.Position)[2]
+    for mk in m.load_markers:   # the chains' load, applied at the point between them
+        V += m.load_n * mbs.GetMarkerOutput(mk, exu.OutputVariableType.Position)[2]
     for wc, ws in zip(m.contacts, m.wheelsets):
         V += wc.potential(q[ws.slice])
     return T, V
