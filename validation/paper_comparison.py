@@ -534,6 +534,12 @@ CONCLUSION = [
     "surviving text does not give. The drop above the threshold: in our model the step moves to "
     "the next stiffest mode (the axle boxes' lateral modes on their softened bearings) and the "
     "line moves with it instead of vanishing.",
+    "* **Physics ruled out.** A limit cycle of the cradle does not explain the line either "
+    "(`python -m validation.physical_mechanisms`): large perturbations into flange contact, off "
+    "the rollers and into gross slip decay at every operating point with the converged solver; "
+    "FASTSIM at constant mu has no falling branch, so no stick-slip; the free-rolling spin as a "
+    "degree of freedom adds one real, strongly damped mode, and idle rollers coupled by creep "
+    "only real ones.",
     "* **What a user should expect on the real rig.** No sustained 168.81 Hz line, no threshold "
     "speed: with nothing driving it, the bogie on the rollers is stable and the axle-box "
     "accelerations decay; what the rig shows comes from excitations (roller and wheel "
