@@ -13,6 +13,7 @@ from exudyn.itemInterface import SensorBody
 from scipy.interpolate import CubicSpline
 
 from model.bogie import DEFAULT_PERTURBATION, STATE_NAMES
+from model.ode45 import stability_edge
 
 LIMITS = {"translation": 0.05, "rotation": 0.05}  # |q| beyond these = diverged (m, rad)
 
@@ -66,34 +67,6 @@ def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive
     s.show.statistics = False
     s.show.computationTime = False
     return s
-
-
-def dopri5_stability(z):
-    """Stability function of the Dormand-Prince 5(4) pair, which advances with its 5th-order
-    solution: y_{n+1} = R(h lambda) y_n for y' = lambda y (Dormand & Prince 1980; Hairer, Norsett
-    & Wanner, Solving ODEs I, section II.5). R(z) = 1 + z + z^2/2 + ... + z^5/120 + z^6/600."""
-    z = np.asarray(z, dtype=complex)
-    return 1 + z * (1 + z * (1 / 2 + z * (1 / 6 + z * (1 / 24 + z * (1 / 120 + z / 600)))))
-
-
-def stability_edge(lam, tol=1e-9):
-    """h |lambda| at the DOPRI5 stability edge along the ray of the eigenvalue lam: the largest
-    rho such that |R(s lam / |lam|)| <= 1 + tol for all 0 < s <= rho (inf for Re(lam) >= 0, whose
-    growth is physical and followed by the error control, not a stability limit of the method).
-    On the negative real axis 3.3066; for the axle-box modes (damping ratio 0.23) about 3.06."""
-    lam = complex(lam)
-    if lam.real >= 0.0 or lam == 0:
-        return math.inf
-    u = lam / abs(lam)
-    rho = np.linspace(0.0, 4.0, 4001)[1:]          # the region lies inside |z| < 3.5
-    out = np.nonzero(np.abs(dopri5_stability(rho * u)) > 1 + tol)[0]
-    if out.size == 0:
-        return math.inf
-    lo, hi = (rho[out[0] - 1] if out[0] > 0 else 0.0), rho[out[0]]
-    for _ in range(50):                               # bisection to the crossing
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if abs(dopri5_stability(mid * u)) <= 1 + tol else (lo, mid)
-    return float(lo)
 
 
 def eigenvalues(model):

@@ -27,8 +27,8 @@ def test_polynomial_equals_tableau():
 
 
 def test_real_axis_edge():
-    h = stability_edge(-1.0, h_max=5.0, n=500000)
-    assert h == pytest.approx(3.3066, abs=2e-3)
+    h = stability_edge(-1.0)
+    assert h == pytest.approx(3.3066, abs=2e-4)
     assert stability_function(-h).real == pytest.approx(1.0, abs=1e-3)   # R = +1: no sign flip
 
 

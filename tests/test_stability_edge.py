@@ -1,7 +1,7 @@
 """The automatic step of the converged solver: DOPRI5's stability edge, checked on Exudyn itself.
 
 The edge along an eigenvalue's ray comes from the Dormand-Prince stability function
-(`model.solver.stability_edge`); Exudyn's DOPRI5 must then decay just below it and grow just above
+(`model.ode45.stability_edge`); Exudyn's DOPRI5 must then decay just below it and grow just above
 it on a one-degree-of-freedom oscillator with that eigenvalue (error control switched off by a huge
 tolerance, so every step is the largest step)."""
 import math
@@ -12,6 +12,7 @@ import exudyn as exu
 from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
 
 from model import solver
+from model.ode45 import stability_edge, stability_function
 
 
 def _amplitude_after(lam_fast, lam_slow, h, steps):
@@ -40,11 +41,11 @@ def _amplitude_after(lam_fast, lam_slow, h, steps):
 
 def test_stability_function_known_values():
     # DOPRI5's real-axis interval ends at -3.3066 (Hairer, Norsett & Wanner, Fig. II.5.4)
-    assert solver.stability_edge(-1.0) == pytest.approx(3.3066, abs=2e-4)
-    assert abs(solver.dopri5_stability(-solver.stability_edge(-1.0))) == pytest.approx(1.0, abs=1e-8)
-    assert solver.stability_edge(0.5 + 1j) == math.inf
+    assert stability_edge(-1.0) == pytest.approx(3.3066, abs=2e-4)
+    assert abs(stability_function(-stability_edge(-1.0))) == pytest.approx(1.0, abs=1e-8)
+    assert stability_edge(0.5 + 1j) == math.inf
     z = 0.3 - 0.2j
-    assert solver.dopri5_stability(z) == pytest.approx(
+    assert stability_function(z) == pytest.approx(
         sum(z ** k / math.factorial(k) for k in range(6)) + z ** 6 / 600, rel=1e-14)
 
 
@@ -53,7 +54,7 @@ def test_stability_function_known_values():
     (-6142.0, -1000.0),               # a real creep eigenvalue (10 km/h, 20 t)
 ])
 def test_exudyn_dopri5_decays_below_the_edge_and_grows_above(lam_fast, lam_slow):
-    edge = solver.stability_edge(lam_fast) / abs(lam_fast)
+    edge = stability_edge(lam_fast) / abs(lam_fast)
     below, steps, rejected = _amplitude_after(lam_fast, lam_slow, 0.97 * edge, 400)
     assert below < 1e-3 and steps == 400 and rejected == 0     # every step the largest one
     above = _amplitude_after(lam_fast, lam_slow, 1.05 * edge, 400)[0]   # shorter steps only damp
@@ -67,6 +68,6 @@ def test_automatic_step_is_the_edge_fraction_of_the_stiffest_mode():
     m.static_equilibrium()
     lam = solver.eigenvalues(m)
     h = solver.stable_step(m)
-    used = h * np.abs(lam) / np.array([solver.stability_edge(x) for x in lam])  # share of each edge
+    used = h * np.abs(lam) / np.array([stability_edge(x) for x in lam])  # share of each edge
     assert np.max(used) == pytest.approx(solver.EDGE_FRACTION, rel=1e-9)
-    assert np.all(np.abs(solver.dopri5_stability(h * lam)) < 1.0)
+    assert np.all(np.abs(stability_function(h * lam)) < 1.0)

@@ -42,10 +42,11 @@ from pathlib import Path
 
 import numpy as np
 
+from model.ode45 import stability_edge   # h |lambda| at the Dormand-Prince stability edge
+
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_SET = ROOT / "model" / "y21_boglab_paper.toml"
 LINE_HZ = 168.81
-DOPRI_REAL_EDGE = 3.3066     # h |lambda| at the Dormand-Prince stability edge on the real axis
 POINTS = [(50.0, 10.0), (40.0, 4.0), (70.0, 10.0), (110.0, 20.0)]   # (km/h, t)
 STEEL_DENSITY = 7850.0       # kg/m^3
 ROLLER_WIDTH = 0.20          # m of roller face under each wheel (estimate, not published)
@@ -296,7 +297,7 @@ def spin_study(params, points):
         c = lambda z: [float(z.real), float(z.imag)]   # noqa: E731
         rows.append({"speed_kmh": speed, "load_t": load, "spin_rate_rad_s": model.spin_rate[0],
                      "new_eigenvalue_1_s": c(lam1[k_new]), "new_mode_spin_energy_share": share[k_new],
-                     "ode45_step_rate_on_new_mode_hz": abs(lam1[k_new]) / DOPRI_REAL_EDGE,
+                     "ode45_step_rate_on_new_mode_hz": abs(lam1[k_new]) / stability_edge(-1.0),
                      "nearest_line_hz": float(near1.imag / (2 * np.pi)),
                      "max_abs_eigenvalue_without_spin_1_s": float(np.max(np.abs(lam0))),
                      "estimate_kalker_1_s": est["kalker"], "estimate_fastsim_slope_1_s": est["fastsim"],

@@ -42,6 +42,8 @@ from pathlib import Path
 
 import numpy as np
 
+from model.ode45 import stability_edge as stability_edge_rho, stability_function
+
 ROOT = Path(__file__).resolve().parents[1]
 ESTIMATES = ROOT / "model" / "y21_boglab.toml"
 PAPER_SET = ROOT / "model" / "y21_boglab_paper.toml"
@@ -54,20 +56,11 @@ FS = 5000.0   # Hz, uniform resampling of the ode45 output (dense output, cubic 
 
 
 # ---------------------------------------------------------------------------------------------
-# Dormand-Prince stability function
-def stability_function(z):
-    """R(z) of the Dormand-Prince 5(4) pair (the 5th-order solution that ode45 advances with):
-    y_{n+1} = R(h lambda) y_n for y' = lambda y. R(z) = 1 + z + ... + z^5/120 + z^6/600."""
-    z = np.asarray(z, dtype=complex)
-    return 1 + z + z ** 2 / 2 + z ** 3 / 6 + z ** 4 / 24 + z ** 5 / 120 + z ** 6 / 600
-
-
-def stability_edge(lam, h_max=0.05, n=20000):
-    """Largest step h (s) with |R(h lam)| <= 1 for every smaller step along the ray of lam
-    (inf if none below h_max)."""
-    hs = np.linspace(h_max / n, h_max, n)
-    bad = np.nonzero(np.abs(stability_function(hs * lam)) > 1 + 1e-12)[0]
-    return float(hs[bad[0] - 1]) if bad.size and bad[0] > 0 else (float(hs[0]) if bad.size else math.inf)
+# Dormand-Prince stability function (model/ode45.py: the same pair as Exudyn's DOPRI5)
+def stability_edge(lam):
+    """Largest step h (s) with |R(h lam)| <= 1 for every smaller step along the ray of lam (inf
+    for Re(lam) >= 0)."""
+    return stability_edge_rho(lam) / abs(lam) if lam != 0 else math.inf
 
 
 # ---------------------------------------------------------------------------------------------
