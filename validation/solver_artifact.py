@@ -84,9 +84,9 @@ class Case:
             self.names = STATE_NAMES
 
     def _converged_reference(self, duration, q0=None):
-        """The reference ODE integrated the way the default solver integrates the Exudyn model:
+        """The reference ODE integrated like the default solver integrates the Exudyn model:
         Dormand-Prince with tight tolerances and the step capped at 2.6 / |lambda|max, inside the
-        stability region (without the cap any explicit pair, scipy's RK45 included, ends on the
+        stability region (the default solver caps at 0.9 of the edge, about 2.8 / |lambda|max) (without the cap any explicit pair, scipy's RK45 included, ends on the
         stability edge and carries the edge oscillation at its own tolerance)."""
         from model.ode45 import ode45
         from validation.reference_ode import N, NAMES, _ode
