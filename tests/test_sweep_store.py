@@ -119,7 +119,9 @@ def test_a_stored_record_is_used_and_every_damaged_variant_is_refused(base, tmp_
         refused(bad, "record of the old format")
         # one digit of a result changed, the file still valid JSON: the checksum tells
         text = good.decode()
-        i = re.search(r'"ab1L": (-?[0-9.e+-]+)', text).end(1) - 1    # its last digit
+        m = re.search(r'"ab1L": (-?[0-9.e+-]+)', text)
+        # its first decimal (the last one of the 17 printed digits may not change the double)
+        i = m.start(1) + m.group(1).index(".") + 1
         edited = text[:i] + str((int(text[i]) + 1) % 10) + text[i + 1:]
         assert json.loads(edited)["rms"]["ab1L"] != record["rms"]["ab1L"]
         assert "checksum" in refused(edited.encode(), "edited number")
