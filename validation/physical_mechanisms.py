@@ -275,12 +275,13 @@ def _nearest_line(lam):
     return osc[k]
 
 
-def spin_study(params, points):
-    """Study 3 at each (speed, load): new mode, mode nearest LINE_HZ, largest real part, with and
-    without the spin degree of freedom, and the analytic estimate."""
+def spin_study(models):
+    """Study 3 for each model (one per operating point, at its static equilibrium): new mode, mode
+    nearest LINE_HZ, largest real part, with and without the spin degree of freedom, and the
+    analytic estimate."""
     rows = []
-    for speed, load in points:
-        model = build_model(params, speed, load)
+    for model in models:
+        speed, load = model.speed_kmh, model.load_t
         A0, A1, info = spin_augmented(model)
         lam0, (lam1, vec1) = np.linalg.eigvals(A0), np.linalg.eig(A1)
         n = (A0.shape[0]) // 2
@@ -335,15 +336,14 @@ def inertia_damper(J, contacts, V):
     return C, np.linalg.eigvals(-np.linalg.solve(np.diag(J), C))
 
 
-def roller_study(params, points):
+def roller_study(models, spin_rows):
     """Study 4: the front wheelset's spin and its two rollers (front, rear; one shaft each under
     both wheels) coupled by the longitudinal creep of the four contacts, both rollers idle and one
-    of them driven."""
+    of them driven. models and spin_rows: those of `spin_study` (its FASTSIM slopes f11)."""
     rows = []
-    for speed, load in points:
-        model = build_model(params, speed, load)
-        p = model.p
-        f11 = spin_estimate(model)[1]["fastsim"]
+    for model, spin_row in zip(models, spin_rows):
+        speed, load, p = model.speed_kmh, model.load_t, model.p
+        f11 = spin_row["f11_per_contact_N"]["fastsim"]
         wc = model.contacts[0]
         roller = [0 if cx > wc.x_ws else 1 for cx in wc.layout.centre[:, 0]]
         Jr = roller_inertia(p.roller_radius)
@@ -550,9 +550,10 @@ def main(argv=None):
     log("2. FASTSIM monotonicity")
     fs = fastsim_monotonicity(params)
     log("3. spin as a degree of freedom")
-    spin = spin_study(params, points)
+    models = [build_model(params, speed, load) for speed, load in points]
+    spin = spin_study(models)
     log("4. idle rollers")
-    rollers = roller_study(params, points)
+    rollers = roller_study(models, spin)
     cli.make_output_dir(out)
     files = figures(out, lc, fs, spin, rollers)
     try:
