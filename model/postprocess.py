@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 
@@ -323,42 +324,76 @@ def distinct_curves(curves, rel=1e-3, log=False):
     return [(" = ".join(labels) + (note if len(labels) > 1 else ""), y) for labels, y in groups]
 
 
-def save_figures(result, spectra, outdir, title="", modes=None, perturbation=None, info=None):
+FIGURES = tuple(TITLES)   # the figures' names (file name without .png), in drawing order
+
+
+def save_figures(result, spectra, outdir, title="", modes=None, perturbation=None, info=None,
+                 names=None):
     """Figures like the paper's 10-15 as PNG files in outdir; returns the file names.
 
     modes: the linearised model's modes (model.linearize.modes) to mark in Fig. 15;
-    perturbation: {coordinate: value} of the initial perturbation, for the figure notes.
+    perturbation: {coordinate: value} of the initial perturbation, for the figure notes;
+    names: the figures to draw (default: all of FIGURES). Each file is written (through
+    scenarios.common.safe_write) as soon as it is drawn; `figure_pngs` draws them without
+    writing.
+    """
+    files = []
+    for name, png in figure_pngs(result, spectra, title, modes, perturbation, info, names):
+        safe_write.write_output(Path(outdir) / (name + ".png"), png)
+        files.append(name + ".png")
+    return files
+
+
+def figure_pngs(result, spectra, title="", modes=None, perturbation=None, info=None, names=None):
+    """The figures `names` (default: all of FIGURES, in that order) drawn as PNG files in memory:
+    yields (name, PNG bytes), one figure at a time; arguments as `save_figures`. result needs
+    "t", "q" and "qtt".
+
     Figs. 14 and 15 show where the information is: in a run that decays, the window in which the
     perturbed modes ring (and, below, the decay and the post-transient spectrum at the numerical
     floor, said so on the figure); in a sustained response, the paper's 0.30-0.50 s window and
     the spectrum after the transient.
     """
+    names = FIGURES if names is None else tuple(names)
+    unknown = [n for n in names if n not in _DRAW]
+    if unknown:
+        raise ValueError(f"unknown figure {', '.join(unknown)}; the figures are {', '.join(FIGURES)}")
+    import io
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     t, q = result["t"], result["q"]
-    col = lambda n: q[:, STATE_NAMES.index(n)]  # noqa: E731
-    files = []
     fs = 1.0 / (t[1] - t[0]) if len(t) > 1 else 1.0
-    fmax = min(1000.0, 0.5 * fs)
-
-    def save(fig, name, sub=""):
-        fig.suptitle(f"{TITLES[name]} {title}" + (f"\n{sub}" if sub else ""), fontsize=11)
-        _layout(fig, 2 if sub else 1)
-        # fast zlib level: the default level 6 took a quarter of the figures' time
-        safe_write.save_figure(fig, outdir / (name + ".png"), dpi=110, pil_kwargs={"compress_level": 1})
-        plt.close(fig)
-        files.append(name + ".png")
-
     pert = ", ".join(f"{k} = {v * 1e3:g} {'mrad' if k.startswith(('phi', 'psi', 'theta')) else 'mm'}"
                      for k, v in (perturbation or {}).items())
-    start = f"response to the initial perturbation {pert} of the static equilibrium" if pert else \
-        "response from the initial state"
-    acc = box_accelerations(result)
     info = info or information(result, spectra)
-    t_ring = info["ringing_window_s"]
-    # Fig 10: wheelset 1 roll and yaw, full run and zoom (the ringing window, or 50 ms of a sustained run)
+    d = _FigureData(t=t, col=lambda n: q[:, STATE_NAMES.index(n)], fmax=min(1000.0, 0.5 * fs),
+                    start=(f"response to the initial perturbation {pert} of the static equilibrium"
+                           if pert else "response from the initial state"),
+                    acc=box_accelerations(result), info=info, t_ring=info["ringing_window_s"],
+                    spectra=spectra, modes=modes, pairs=(("ab1L", "ab1R"), ("ab2L", "ab2R")))
+    for name in names:
+        fig, sub = _DRAW[name](plt, d)
+        fig.suptitle(f"{TITLES[name]} {title}" + (f"\n{sub}" if sub else ""), fontsize=11)
+        _layout(fig, 2 if sub else 1)
+        buf = io.BytesIO()
+        # fast zlib level: the default level 6 took a quarter of the figures' time
+        fig.savefig(buf, format="png", dpi=110, pil_kwargs={"compress_level": 1})
+        plt.close(fig)
+        yield name, buf.getvalue()
+
+
+class _FigureData:
+    """What the figures are drawn from (see figure_pngs)."""
+
+    def __init__(self, **kw):
+        self.__dict__.update(kw)
+
+
+def _fig10(plt, d):
+    """Wheelset 1 roll and yaw, full run and zoom (the ringing window, or 50 ms of a sustained run)."""
+    t, col, t_ring = d.t, d.col, d.t_ring
     fig, ax = _fig(plt, 2, 2)
     if t_ring is not None:
         z0, z1, ztext = t[0], t_ring, f"zoom 0-{t_ring:.3f} s: the perturbed modes ring (as Fig. 14)"
@@ -376,37 +411,48 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
             ax[r, c].grid(alpha=0.3)
     ax[0, 0].set_title("whole run", fontsize=10)
     ax[0, 1].set_title(ztext, fontsize=10)
-    save(fig, "fig10_wheelset1_roll_yaw", start)
-    # Fig 11: lateral (axial) displacements of the wheelsets and the frame
+    return fig, d.start
+
+
+def _fig11(plt, d):
+    """Lateral (axial) displacements of the wheelsets and the frame."""
     fig, ax = _fig(plt, 1, 1, 4)
     for n, lab in (("y1", "front wheelset (1)"), ("y2", "rear wheelset (2)"), ("yF", "frame")):
-        ax[0, 0].plot(*_envelope(t, 1e6 * col(n)), lw=0.7, label=lab)
+        ax[0, 0].plot(*_envelope(d.t, 1e6 * d.col(n)), lw=0.7, label=lab)
     ax[0, 0].set_xlabel("time (s)")
     ax[0, 0].set_ylabel("lateral displacement (µm)")
     ax[0, 0].legend()
     ax[0, 0].grid(alpha=0.3)
-    save(fig, "fig11_lateral_displacements", start)
-    # Fig 12: frame angles
+    return fig, d.start
+
+
+def _fig12(plt, d):
+    """Frame angles."""
     fig, ax = _fig(plt, 3, 1, 2.4)
     for r, (n, lab) in enumerate((("phiF", "roll"), ("thetaF", "pitch"), ("psiF", "yaw"))):
-        ax[r, 0].plot(*_envelope(t, 1e3 * col(n)), lw=0.7)
+        ax[r, 0].plot(*_envelope(d.t, 1e3 * d.col(n)), lw=0.7)
         ax[r, 0].set_ylabel(f"frame {lab} (mrad)")
         ax[r, 0].set_xlabel("time (s)")
         ax[r, 0].grid(alpha=0.3)
-    save(fig, "fig12_frame_angles", start)
-    # Fig 13: axle-box lateral displacements
+    return fig, d.start
+
+
+def _fig13(plt, d):
+    """Axle-box lateral displacements."""
     fig, ax = _fig(plt, 1, 1, 4)
-    for lab, y in distinct_curves([(box_label("ab" + b), 1e6 * col("y" + b))
+    for lab, y in distinct_curves([(box_label("ab" + b), 1e6 * d.col("y" + b))
                                    for b in ("1L", "1R", "2L", "2R")]):
-        ax[0, 0].plot(*_envelope(t, y), lw=0.7, label=lab)
+        ax[0, 0].plot(*_envelope(d.t, y), lw=0.7, label=lab)
     ax[0, 0].set_xlabel("time (s)")
     ax[0, 0].set_ylabel("lateral displacement (µm)")
     ax[0, 0].legend()
     ax[0, 0].grid(alpha=0.3)
-    save(fig, "fig13_axlebox_lateral", start)
+    return fig, d.start
 
-    # Fig 14: axle-box vertical acceleration where it carries information
-    pairs = (("ab1L", "ab1R"), ("ab2L", "ab2R"))
+
+def _fig14(plt, d):
+    """Axle-box vertical acceleration where it carries information."""
+    t, acc, t_ring = d.t, d.acc, d.t_ring
     if t_ring is not None:
         w0, w1 = t[0], t_ring
         why = (f"0-{t_ring:.3f} s: the perturbed modes ring until |a| stays below "
@@ -416,7 +462,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
         why = f"sustained response: {w0:.2f}-{w1:.2f} s (the paper's window); bottom: the whole run"
     fig, ax = _fig(plt, 3, 1, 2.7)
     win = (t >= w0) & (t <= w1)
-    for r, keys in enumerate(pairs):
+    for r, keys in enumerate(d.pairs):
         for lab, y in distinct_curves([(box_label(k), acc[k][win]) for k in keys]):
             ax[r, 0].plot(t[win], y, lw=0.7, label=lab)
         ax[r, 0].set_xlabel("time (s)")
@@ -440,15 +486,18 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
     a_all.set_ylabel("|vertical acceleration| (m/s²)", fontsize=8)
     a_all.legend(fontsize=7, loc="upper right", ncol=2)
     a_all.grid(alpha=0.3)
-    save(fig, "fig14_axlebox_acceleration", why)
+    return fig, why
 
-    # Fig 15: PSD where it carries information, the linearised model's frequencies marked
-    freqs = oscillatory_modes(modes, fmax)
+
+def _fig15(plt, d):
+    """PSD where it carries information, the linearised model's frequencies marked."""
+    t, acc, info, spectra, fmax = d.t, d.acc, d.info, d.spectra, d.fmax
+    freqs = oscillatory_modes(d.modes, fmax)
     ring, level = info["ring_spectra"], info["floor_psd"]
     rows = 3 if ring else 2
     fig, ax = _fig(plt, rows, 1, 3.0)
     src = ring if ring else spectra
-    for r, keys in enumerate(pairs):
+    for r, keys in enumerate(d.pairs):
         a = ax[r, 0]
         f = src[keys[0]][0]
         sel = (f > 0) & (f <= fmax)
@@ -469,6 +518,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
         a.legend(fontsize=8, loc="upper right")
         a.grid(alpha=0.3)
     if ring:
+        t_ring = d.t_ring
         a = ax[2, 0]
         floor_all = all(info["at_floor"].values())
         f = spectra[next(iter(acc))][0]
@@ -496,5 +546,7 @@ def save_figures(result, spectra, outdir, title="", modes=None, perturbation=Non
     else:
         sub = (f"after the transient ({transient_end(t[-1]):.3g}-{t[-1]:.3g} s, Welch); dashed: damped "
                f"natural frequencies of the linearised model (Hz)")
-    save(fig, "fig15_axlebox_psd", sub)
-    return files
+    return fig, sub
+
+
+_DRAW = dict(zip(FIGURES, (_fig10, _fig11, _fig12, _fig13, _fig14, _fig15)))
