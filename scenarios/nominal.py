@@ -58,21 +58,27 @@ def coordinate_units(names):
     return {n: ("rad" if n.startswith(("phi", "psi", "theta")) else "m") for n in names}
 
 
+# the figures the picture helper process draws (parallel_figures): about 60 % of the figures'
+# drawing time, so that it finishes with this process, which first imports Matplotlib itself
+HELPER_FIGURES = ("fig10_wheelset1_roll_yaw", "fig12_frame_angles", "fig14_axlebox_acceleration",
+                  "fig15_axlebox_psd")
+
+
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
         atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium",
-        perturbation=None, force=False):
+        perturbation=None, force=False, parallel_figures=True):
     """Simulate one case and write its results into out; returns the summary dict.
 
     solver: "converged" or "paper" (rtol, atol: its tolerances, None = its defaults); start:
     "equilibrium" (static equilibrium plus `perturbation`, default DEFAULT_PERTURBATION) or
-    "reference" (q = 0 plus `perturbation`, default none). Raises model.solver.DivergenceError
+    "reference" (q = 0 plus `perturbation`, default none). parallel_figures: a second process
+    (scenarios.common.picture_helper) draws the static snapshot during the integration and
+    HELPER_FIGURES while this process draws the other figures (the same files; if the helper
+    fails, this process draws everything, said once on stderr); False: everything drawn here.
+    Raises model.solver.DivergenceError
     (nothing written) when the run diverges, scenarios.common.cli.UsageError (nothing written) when the
     estimated number of steps exceeds scenarios.common.cli.MAX_STEPS and force is off."""
-    from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
     from model.parameters import load_parameters
-    from model import postprocess as pp
-    from model.statics import ode2_rhs
-    from model.solver import max_eigenvalue
 
     clock = {"t": time.perf_counter()}
     timing = {}   # wall time of each phase (s), reported in summary.json
@@ -82,7 +88,31 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         timing[name] = now - clock["t"]
         clock["t"] = now
 
+    if solver != "paper" and rtol is not None:
+        raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
     p = load_parameters(params)
+    helper = None
+    if parallel_figures:   # the input is read: the helper starts on the other core
+        from scenarios.common.picture_helper import PictureHelper
+        helper = PictureHelper()
+        helper.submit("warm")
+        snapshot_job = helper.submit_snapshot(p, speed, load, rig)
+        lap("start_helper")
+    try:
+        return _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver, rtol,
+                    start, perturbation, force, helper, snapshot_job if helper else None, lap, timing)
+    finally:
+        if helper is not None:
+            helper.close()
+
+
+def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver, rtol, start,
+         perturbation, force, helper, snapshot_job, lap, timing):
+    from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
+    from model import postprocess as pp
+    from model.statics import ode2_rhs
+    from model.solver import max_eigenvalue
+
     model = BogieModel(p, speed_kmh=speed, load_t=load, rig=rig)
     lap("build_model")
     q_static = model.static_equilibrium()
@@ -104,8 +134,6 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         atol = DEFAULT_ATOL["paper"] if atol is None else atol
         kw = {"rtol": rtol}
     else:
-        if rtol is not None:
-            raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
         atol = DEFAULT_ATOL["converged"] if atol is None else atol
         kw = {}
     res = model.simulate(duration, solver=solver, atol=atol, f_out=f_out, progress=progress,
@@ -120,6 +148,11 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     from model import linearize
     modes = linearize.modes(*linearize.linearize(model, q_static))
     info = pp.information(res, spectra)
+    label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
+             if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
+    fig_kw = dict(modes=modes, perturbation=applied or None, info=info)
+    figures_job = (helper.submit_figures(HELPER_FIGURES, res, spectra, label, **fig_kw)
+                   if helper is not None else None)
     outdir = Path(out)
     safe_write.make_output_dir(outdir)
     acc = pp.box_accelerations(res)
@@ -177,22 +210,38 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     # the results first: summary.json is complete before the pictures are drawn (written again at
     # the end with the time of every phase)
     summary["timing_s"] = timing
-    (outdir / "summary.json").write_text(json.dumps(summary, indent=2))
-    label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
-             if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
-    files = pp.save_figures(res, spectra, outdir, label, modes=modes,
-                            perturbation=applied or None,
-                            info=info)
+    safe_write.write_output(outdir / "summary.json", json.dumps(summary, indent=2))
+    mine = [n for n in pp.FIGURES if figures_job is None or n not in HELPER_FIGURES]
+    files = pp.save_figures(res, spectra, outdir, label, names=mine, **fig_kw)
     lap("figures")
     # Exudyn solution file (replay: python -m scenarios.view OUT) and the static snapshot
     from scenarios.common import scene
     step = max(1, int(round(f_out / 1000.0)))
     scene.write_solution_file(outdir / "solution.txt", res["t"][::step], res["q"][::step],
                                res["qt"][::step], writer="scenarios.nominal")
-    files.append("solution.txt")
     lap("solution_file")
+    if figures_job is not None:   # the helper's figures; the ones it could not draw drawn here
+        pngs = helper.result(figures_job) or {}
+        for name in HELPER_FIGURES:
+            if name in pngs:
+                safe_write.write_output(outdir / (name + ".png"), pngs[name])
+            else:
+                pp.save_figures(res, spectra, outdir, label, names=[name], **fig_kw)
+        files += [n + ".png" for n in HELPER_FIGURES]
+        files.sort(key=lambda n: pp.FIGURES.index(n[:-4]))
+        lap("figures_from_helper")
+    files.append("solution.txt")
+    snap = helper.result(snapshot_job) if helper is not None else None
+    if snap is not None and not np.array_equal(snap[0], q_static):
+        helper._note("its static equilibrium differs from this process's")
+        snap = None
     try:
-        files += [f.name for f in scene.static_snapshot(scene.Scene(model, q_static), outdir)]
+        if snap is not None:
+            for name, data in snap[1].items():
+                safe_write.write_output(outdir / name, data)
+                files.append(name)
+        else:
+            files += [f.name for f in scene.static_snapshot(scene.Scene(model, q_static), outdir)]
     except Exception as err:  # pictures are a convenience: never lose a finished run over them
         print(f"warning: static snapshot failed: {err}", file=sys.stderr)
     lap("static_snapshot")
@@ -218,15 +267,21 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
 
 def build_parser():
     from scenarios.common import cli
-    return cli.Parser("scenarios.nominal", __doc__).add_run_options(duration=10.0, rig=True,
-                                                                    solver=True)
+    ap = cli.Parser("scenarios.nominal", __doc__).add_run_options(duration=10.0, rig=True,
+                                                                  solver=True)
+    ap.add_argument("--no-parallel-figures", dest="parallel_figures", action="store_false",
+                    help="draw every figure and picture in this process (default: a second "
+                         "process draws the static snapshot during the integration and four of "
+                         "the six figures meanwhile this process draws the others; the same files)")
+    return ap
 
 
 def main(argv=None):
     ap = build_parser()
     return ap.main(argv, lambda a: run(a.speed, a.load, a.duration, a.params, a.out, a.rig,
                                        atol=a.atol, quiet=a.quiet, solver=a.solver, rtol=a.rtol,
-                                       start=a.start, force=a.force), check=ap.check_solver)
+                                       start=a.start, force=a.force,
+                                       parallel_figures=a.parallel_figures), check=ap.check_solver)
 
 
 if __name__ == "__main__":

@@ -373,6 +373,15 @@ def save_png(img, file):
     safe_write.write_with(file, lambda fh: Image.fromarray(np.asarray(img, dtype=np.uint8)).save(fh, format="PNG"))
 
 
+def png_bytes(img):
+    """The PNG file `save_png` writes for img, as bytes."""
+    import io
+    from PIL import Image
+    buf = io.BytesIO()
+    Image.fromarray(np.asarray(img, dtype=np.uint8)).save(buf, format="PNG")
+    return buf.getvalue()
+
+
 def save_gif(images, file, fps):
     from PIL import Image
     frames = [Image.fromarray(np.asarray(i, dtype=np.uint8)).convert("P", palette=Image.ADAPTIVE)
@@ -449,11 +458,7 @@ def write_stl(triangles, file, name="boglab_bogie", binary=True):
     n = np.where(ln > 0, n / np.where(ln > 0, ln, 1), 0.0)
     safe_write.make_output_dir(Path(file).parent)
     if binary:
-        rec = np.zeros(len(tri), dtype=STL_RECORD)
-        rec["normal"], rec["vertices"] = n, tri
-        header = f"binary STL {name}".encode("ascii", "replace")[:80].ljust(80, b" ")
-        safe_write.write_output(file, header + np.uint32(len(tri)).astype("<u4").tobytes()
-                                + rec.tobytes())
+        safe_write.write_output(file, stl_bytes(tri, name))
         return len(tri)
     lines = [f"solid {name}"]
     for nn, t in zip(n, tri):
@@ -467,6 +472,18 @@ def write_stl(triangles, file, name="boglab_bogie", binary=True):
 
 # one facet of a binary STL file (50 bytes)
 STL_RECORD = np.dtype([("normal", "<f4", (3,)), ("vertices", "<f4", (3, 3)), ("attribute", "<u2")])
+
+
+def stl_bytes(triangles, name="boglab_bogie"):
+    """The binary STL file of triangles (n, 3, 3) (see `write_stl`), as bytes."""
+    tri = np.asarray(triangles, dtype=float)
+    n = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    ln = np.linalg.norm(n, axis=1, keepdims=True)
+    n = np.where(ln > 0, n / np.where(ln > 0, ln, 1), 0.0)
+    rec = np.zeros(len(tri), dtype=STL_RECORD)
+    rec["normal"], rec["vertices"] = n, tri
+    header = f"binary STL {name}".encode("ascii", "replace")[:80].ljust(80, b" ")
+    return header + np.uint32(len(tri)).astype("<u4").tobytes() + rec.tobytes()
 
 
 def read_stl(file):
@@ -579,18 +596,29 @@ def model_for_folder(folder):
 
 def static_snapshot(scene, outdir, cameras=("side", "front", "iso"), size=(800, 600), stl=True):
     """Pictures (one raytrace per camera) and the binary STL of the model at its static
-    equilibrium, magnification 1 (the state and its contact forces are set once)."""
-    outdir = Path(outdir)
+    equilibrium, magnification 1, written into outdir (static_CAMERA.png, scene.stl); returns
+    their paths."""
+    outdir = safe_write.make_output_dir(outdir)
     files = []
+    for name, data in static_snapshot_files(scene, cameras, size, stl).items():
+        safe_write.write_output(outdir / name, data)
+        files.append(outdir / name)
+    return files
+
+
+def static_snapshot_files(scene, cameras=("side", "front", "iso"), size=(800, 600), stl=True):
+    """The files of `static_snapshot` in memory: {file name: bytes}, in writing order (the state
+    and its contact forces are set once)."""
+    out = {}
     scene.set_state(scene.q_static, np.zeros_like(scene.q_static), 0.0)
     for cam in cameras:
-        f = outdir / f"static_{cam}.png"
-        save_png(scene.image(cam, size, scene.label(0.0, cam)), f)
-        files.append(f)
+        out[f"static_{cam}.png"] = png_bytes(scene.image(cam, size, scene.label(0.0, cam)))
     if stl:
-        export_stl(scene, outdir / "scene.stl")
-        files.append(outdir / "scene.stl")
-    return files
+        tri, _ = scene.graphics_triangles()
+        if len(tri) == 0:
+            raise RuntimeError("the scene has no triangles to export")
+        out["scene.stl"] = stl_bytes(tri)
+    return out
 
 
 def start_note(scene, q0, magnification):
