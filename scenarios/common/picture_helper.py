@@ -22,8 +22,10 @@ import sys
 import threading
 import time
 
-START_METHOD = "spawn"   # a fresh interpreter (forkserver: the same cost for one process, see
-#                          benchmarks/README.md; fork: unsafe with Exudyn's and numba's threads)
+START_METHOD = "spawn"   # a fresh interpreter, first answer about 0.1-0.2 s after the start (the
+#                          forkserver's is as slow for one process, and its children are the
+#                          server's, so their parent-death signal would watch the server; fork:
+#                          unsafe with Exudyn's and numba's threads). benchmarks/README.md
 WAIT_S = 600.0           # a job not answered within this time counts as failed
 POLL_S = 0.05            # the wait's look at the helper's liveness
 
@@ -37,6 +39,9 @@ class PictureHelper:
         self._replies = {}
         self._next = 0
         self.proc = None
+        if mp.parent_process() is not None:   # a worker of a pool: the cores are taken already
+            self.failed, self._said = "this process is a worker process itself", True
+            return
         try:
             ctx = mp.get_context(start_method or START_METHOD)
             jobs_r, self._jobs = ctx.Pipe(duplex=False)
@@ -137,6 +142,8 @@ class PictureHelper:
     def _note(self, why):
         if not getattr(self, "_said", False):
             self._said = True
+            why = " ".join(str(why).split())
+            why = why if len(why) <= 300 else why[:297] + "..."
             print(f"note: the picture helper process is not used ({why}); this process draws "
                   f"its pictures instead", file=sys.stderr, flush=True)
 
@@ -176,7 +183,7 @@ def _figures(names, result, spectra, title="", **kw):
     return dict(pp.figure_pngs(result, spectra, title, names=names, **kw))
 
 
-_JOBS = {"warm": _warm, "snapshot": _snapshot, "figures": _figures}
+_JOBS = {"ping": os.getpid, "warm": _warm, "snapshot": _snapshot, "figures": _figures}
 
 
 def _serve(jobs, answers, parent):

@@ -1,0 +1,116 @@
+"""scenarios.nominal's pictures drawn by a second process (scenarios.common.picture_helper) are
+the pictures drawn in the command's own process (--no-parallel-figures): the same files, the same
+pixels; a helper that fails or cannot start leaves the drawing to the command (no figure lost,
+said once); Ctrl-C or SIGKILL of the command leaves no helper process behind."""
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from commands import ENV, run_commands
+from scenarios.common import picture_helper
+
+
+def _pixels(path):
+    from PIL import Image
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGBA"))
+
+
+def _same_outputs(a, b):
+    names_a = sorted(p.name for p in a.iterdir())
+    assert names_a == sorted(p.name for p in b.iterdir())
+    pngs = [n for n in names_a if n.endswith(".png")]
+    assert len(pngs) == 9, names_a                 # fig10..fig15 and three static views
+    for n in pngs:
+        pa, pb = _pixels(a / n), _pixels(b / n)
+        assert pa.shape == pb.shape and np.array_equal(pa, pb), n
+    assert (a / "scene.stl").read_bytes() == (b / "scene.stl").read_bytes()
+
+
+def test_the_helper_draws_the_pictures_this_process_draws(tmp_path):
+    res = run_commands([
+        ("helper", "scenarios.nominal", ["--duration", "0.5", "--out", "par"], tmp_path),
+        ("here", "scenarios.nominal", ["--duration", "0.5", "--out", "ser",
+                                       "--no-parallel-figures"], tmp_path)])
+    for key, (code, _, err, _) in res.items():
+        assert code == 0 and "Traceback" not in err, (key, err[-2000:])
+        assert "picture helper" not in err, (key, err[-2000:])   # the helper was used
+    assert "figures_from_helper" in res["helper"][2]
+    assert "figures_from_helper" not in res["here"][2]
+    _same_outputs(tmp_path / "par", tmp_path / "ser")
+
+
+def test_a_helper_that_cannot_start_leaves_the_drawing_to_the_command(tmp_path, monkeypatch,
+                                                                      capsys):
+    from scenarios import nominal
+    monkeypatch.setattr(picture_helper, "START_METHOD", "no-such-start-method")
+    nominal.run(duration=0.5, out=str(tmp_path / "fallback"), quiet=True)
+    err = capsys.readouterr().err
+    assert err.count("note: the picture helper process is not used") == 1, err
+    nominal.run(duration=0.5, out=str(tmp_path / "ser"), quiet=True, parallel_figures=False)
+    assert capsys.readouterr().err == ""
+    _same_outputs(tmp_path / "fallback", tmp_path / "ser")
+
+
+def test_a_failing_or_dead_helper_answers_none_and_says_so_once(capsys):
+    t = np.linspace(0.0, 0.1, 11)
+    data = {"t": t, "q": np.zeros((11, 21)), "qtt": np.zeros((11, 21))}
+    with picture_helper.PictureHelper() as h:
+        bad = h.submit_figures(["no_such_figure"], data, {})     # raises in the helper
+        assert h.result(bad) is None and h.failed is None       # the helper itself still works
+        h.proc.kill()
+        h.proc.join(10)
+        assert h.result(h.submit_figures(["fig11_lateral_displacements"], data, {})) is None
+        assert h.failed
+        assert h.submit("warm") is None                          # no more jobs for it
+    err = capsys.readouterr().err
+    assert err.count("note: the picture helper process is not used") == 1, err
+
+
+def _helper_of(proc, psutil, timeout=120):
+    parent = psutil.Process(proc.pid)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout:
+        kids = [c for c in parent.children(recursive=True) if "spawn_main" in " ".join(c.cmdline())]
+        if kids:
+            return kids
+        time.sleep(0.05)
+    raise AssertionError("no helper process seen")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGKILL])
+def test_no_helper_outlives_the_command(tmp_path, sig):
+    """During the integration (the helper is drawing the static snapshot): Ctrl-C ends the
+    command as without a helper (one line, exit 130, nothing left); SIGKILL (no handler runs)
+    takes the helper with it (its parent-death signal)."""
+    psutil = pytest.importorskip("psutil")
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "scenarios.nominal", "--duration", "5",
+                             "--out", str(out)], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        kids = _helper_of(proc, psutil)
+        while True:                                   # the integration is under way
+            line = proc.stderr.readline()
+            assert line, "no progress line"
+            if "t = " in line and "wall" in line:
+                break
+        proc.send_signal(sig)
+        err = proc.communicate(timeout=120)[1]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    gone, alive = psutil.wait_procs(kids, timeout=10)
+    alive = [p for p in alive if p.status() != psutil.STATUS_ZOMBIE]
+    for p in alive:
+        p.kill()
+    assert not alive
+    if sig == signal.SIGINT:
+        lines = [ln for ln in err.splitlines() if ln.strip() and "t = " not in ln]
+        assert proc.returncode == 130 and "Traceback" not in err, err
+        assert len(lines) == 1 and lines[0].startswith("error: interrupted (SIGINT)"), err
+        assert not out.exists() or not any(out.iterdir())
