@@ -2,7 +2,7 @@
 
     python -m scenarios.nominal [--speed 50] [--load 10] [--duration 10] [--params FILE]
         [--rig two-roller] [--out results/nominal] [--solver converged|paper] [--rtol R]
-        [--atol A] [--start equilibrium|reference]
+        [--atol A] [--start equilibrium|reference] [--no-parallel-figures]
 
 --solver converged (default): Exudyn's DOPRI5 with the step held inside the stability region;
 --solver paper: MATLAB ode45's algorithm, as the paper integrated its model (validation/paper/paper_solver.py;
@@ -15,6 +15,10 @@ and writes into --out: summary.json, timeseries.npz, the figures fig10..fig15 (P
 solution file solution.txt and static snapshots of the model at equilibrium (summary.json and
 timeseries.npz are written before the figures and pictures). A diverging run is
 reported with its time and state (exit code 3) and nothing is written.
+
+A second process draws the static snapshot during the integration and four of the six figures
+while this one draws the other two (the same files; this process writes them all);
+--no-parallel-figures draws everything in this process.
 
 summary.json: every quantity's unit is in its key's suffix or in its "units" table (see UNITS);
 psd_peaks_hz lists each box's PSD peaks strongest first.
@@ -272,7 +276,7 @@ def build_parser():
     ap.add_argument("--no-parallel-figures", dest="parallel_figures", action="store_false",
                     help="draw every figure and picture in this process (default: a second "
                          "process draws the static snapshot during the integration and four of "
-                         "the six figures meanwhile this process draws the others; the same files)")
+                         "the six figures while this process draws the others; the same files)")
     return ap
 
 
