@@ -273,8 +273,8 @@ def build_parser():
     from scenarios.common import cli
     ap = cli.Parser("scenarios.nominal", __doc__).add_run_options(duration=10.0, rig=True,
                                                                   solver=True)
-    ap.add_argument("--no-parallel-figures", dest="parallel_figures", action="store_false",
-                    help="draw every figure and picture in this process (default: a second "
+    ap.add_argument("--no-parallel-figures", action="store_true",
+                    help="draw every figure and picture in this process (without it, a second "
                          "process draws the static snapshot during the integration and four of "
                          "the six figures while this process draws the others; the same files)")
     return ap
@@ -285,7 +285,7 @@ def main(argv=None):
     return ap.main(argv, lambda a: run(a.speed, a.load, a.duration, a.params, a.out, a.rig,
                                        atol=a.atol, quiet=a.quiet, solver=a.solver, rtol=a.rtol,
                                        start=a.start, force=a.force,
-                                       parallel_figures=a.parallel_figures), check=ap.check_solver)
+                                       parallel_figures=not a.no_parallel_figures), check=ap.check_solver)
 
 
 if __name__ == "__main__":
