@@ -2,7 +2,7 @@
 
     python -m scenarios.nominal [--speed 50] [--load 10] [--duration 10] [--params FILE]
         [--rig two-roller] [--out results/nominal] [--solver converged|paper] [--rtol R]
-        [--atol A] [--start equilibrium|reference] [--no-parallel-figures]
+        [--atol A] [--start equilibrium|reference] [--parallel-figures auto|on|off]
 
 --solver converged (default): Exudyn's DOPRI5 with the step held inside the stability region;
 --solver paper: MATLAB ode45's algorithm, as the paper integrated its model (validation/paper/paper_solver.py;
@@ -16,9 +16,10 @@ solution file solution.txt and static snapshots of the model at equilibrium (sum
 timeseries.npz are written before the figures and pictures). A diverging run is
 reported with its time and state (exit code 3) and nothing is written.
 
-A second process draws the static snapshot during the integration and four of the six figures
-while this one draws the other two (the same files; this process writes them all);
---no-parallel-figures draws everything in this process.
+With a free core (--parallel-figures auto, the default) a second process draws the static
+snapshot during the integration and four of the six figures while this one draws the other two
+(the same files; this process writes them all); on a machine whose cores are busy that would
+only add the second process's start-up to the work, so everything is drawn here.
 
 summary.json: every quantity's unit is in its key's suffix or in its "units" table (see UNITS);
 psd_peaks_hz lists each box's PSD peaks strongest first.
@@ -70,15 +71,16 @@ HELPER_FIGURES = ("fig10_wheelset1_roll_yaw", "fig12_frame_angles", "fig14_axleb
 
 def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal", rig="two-roller",
         atol=None, f_out=5000.0, quiet=False, solver="converged", rtol=None, start="equilibrium",
-        perturbation=None, force=False, parallel_figures=True):
+        perturbation=None, force=False, parallel_figures=None):
     """Simulate one case and write its results into out; returns the summary dict.
 
     solver: "converged" or "paper" (rtol, atol: its tolerances, None = its defaults); start:
     "equilibrium" (static equilibrium plus `perturbation`, default DEFAULT_PERTURBATION) or
-    "reference" (q = 0 plus `perturbation`, default none). parallel_figures: a second process
-    (scenarios.common.picture_helper) draws the static snapshot during the integration and
-    HELPER_FIGURES while this process draws the other figures (the same files; if the helper
-    fails, this process draws everything, said once on stderr); False: everything drawn here.
+    "reference" (q = 0 plus `perturbation`, default none). parallel_figures True: a second
+    process (scenarios.common.picture_helper) draws the static snapshot during the integration
+    and HELPER_FIGURES while this process draws the other figures (the same files; if the helper
+    fails, this process draws everything, said once on stderr); False: everything drawn here;
+    None: True if a core is free (picture_helper.core_free).
     Raises model.solver.DivergenceError
     (nothing written) when the run diverges, scenarios.common.cli.UsageError (nothing written) when the
     estimated number of steps exceeds scenarios.common.cli.MAX_STEPS and force is off."""
@@ -96,6 +98,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
     p = load_parameters(params)
     helper = None
+    if parallel_figures is None:
+        from scenarios.common.picture_helper import core_free
+        parallel_figures = core_free()
     if parallel_figures:   # the input is read: the helper starts on the other core
         from scenarios.common.picture_helper import PictureHelper
         helper = PictureHelper()
@@ -273,10 +278,12 @@ def build_parser():
     from scenarios.common import cli
     ap = cli.Parser("scenarios.nominal", __doc__).add_run_options(duration=10.0, rig=True,
                                                                   solver=True)
-    ap.add_argument("--no-parallel-figures", action="store_true",
-                    help="draw every figure and picture in this process (without it, a second "
-                         "process draws the static snapshot during the integration and four of "
-                         "the six figures while this process draws the others; the same files)")
+    ap.add_argument("--parallel-figures", choices=("auto", "on", "off"), default="auto",
+                    help="'on': a second process draws the static snapshot during the "
+                         "integration and four of the six figures while this process draws the "
+                         "others (the same files); 'off': everything drawn in this process; "
+                         "'auto': 'on' when a core is free (the 1-minute load average is at "
+                         "least half a core below the number of usable cores), else 'off'")
     return ap
 
 
@@ -285,7 +292,7 @@ def main(argv=None):
     return ap.main(argv, lambda a: run(a.speed, a.load, a.duration, a.params, a.out, a.rig,
                                        atol=a.atol, quiet=a.quiet, solver=a.solver, rtol=a.rtol,
                                        start=a.start, force=a.force,
-                                       parallel_figures=not a.no_parallel_figures), check=ap.check_solver)
+                                       parallel_figures={"auto": None, "on": True, "off": False}[a.parallel_figures]), check=ap.check_solver)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
-"""scenarios.nominal's pictures drawn by a second process (scenarios.common.picture_helper) are
-the pictures drawn in the command's own process (--no-parallel-figures): the same files, the same
-pixels; a helper that fails or cannot start leaves the drawing to the command (no figure lost,
-said once); Ctrl-C or SIGKILL of the command leaves no helper process behind."""
+"""scenarios.nominal's pictures drawn by a second process (scenarios.common.picture_helper,
+--parallel-figures on) are the pictures drawn in the command's own process (--parallel-figures
+off): the same files, the same pixels; a helper that fails or cannot start leaves the drawing to
+the command (no figure lost, said once); Ctrl-C or SIGKILL of the command leaves no helper
+process behind."""
 import signal
 import subprocess
 import sys
@@ -33,9 +34,10 @@ def _same_outputs(a, b):
 
 def test_the_helper_draws_the_pictures_this_process_draws(tmp_path):
     res = run_commands([
-        ("helper", "scenarios.nominal", ["--duration", "0.5", "--out", "par"], tmp_path),
+        ("helper", "scenarios.nominal", ["--duration", "0.5", "--out", "par",
+                                         "--parallel-figures", "on"], tmp_path),
         ("here", "scenarios.nominal", ["--duration", "0.5", "--out", "ser",
-                                       "--no-parallel-figures"], tmp_path)])
+                                       "--parallel-figures", "off"], tmp_path)])
     for key, (code, _, err, _) in res.items():
         assert code == 0 and "Traceback" not in err, (key, err[-2000:])
         assert "picture helper" not in err, (key, err[-2000:])   # the helper was used
@@ -48,7 +50,7 @@ def test_a_helper_that_cannot_start_leaves_the_drawing_to_the_command(tmp_path, 
                                                                       capsys):
     from scenarios import nominal
     monkeypatch.setattr(picture_helper, "START_METHOD", "no-such-start-method")
-    nominal.run(duration=0.5, out=str(tmp_path / "fallback"), quiet=True)
+    nominal.run(duration=0.5, out=str(tmp_path / "fallback"), quiet=True, parallel_figures=True)
     err = capsys.readouterr().err
     assert err.count("note: the picture helper process is not used") == 1, err
     nominal.run(duration=0.5, out=str(tmp_path / "ser"), quiet=True, parallel_figures=False)
@@ -90,7 +92,7 @@ def test_no_helper_outlives_the_command(tmp_path, sig):
     psutil = pytest.importorskip("psutil")
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "scenarios.nominal", "--duration", "5",
-                             "--out", str(out)], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE,
+                             "--out", str(out), "--parallel-figures", "on"], cwd=tmp_path, env=ENV, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
         kids = _helper_of(proc, psutil)
@@ -114,3 +116,15 @@ def test_no_helper_outlives_the_command(tmp_path, sig):
         assert proc.returncode == 130 and "Traceback" not in err, err
         assert len(lines) == 1 and lines[0].startswith("error: interrupted (SIGINT)"), err
         assert not out.exists() or not any(out.iterdir())
+
+
+def test_auto_starts_a_helper_only_on_a_free_core(monkeypatch):
+    """--parallel-figures auto: a helper only if, of at least two usable cores, half a core is
+    free by the 1-minute load average."""
+    monkeypatch.setattr(picture_helper.os, "sched_getaffinity", lambda pid: {0, 1})
+    for load, free in ((0.3, True), (1.4, True), (1.6, False), (2.5, False)):
+        monkeypatch.setattr(picture_helper.os, "getloadavg", lambda: (load, 0.0, 0.0))
+        assert picture_helper.core_free() is free, load
+    monkeypatch.setattr(picture_helper.os, "sched_getaffinity", lambda pid: {0})
+    monkeypatch.setattr(picture_helper.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
+    assert picture_helper.core_free() is False

@@ -30,6 +30,23 @@ WAIT_S = 600.0           # a job not answered within this time counts as failed
 POLL_S = 0.05            # the wait's look at the helper's liveness
 
 
+def core_free(margin=0.5):
+    """True if a helper process would run on a core that is free: at least two cores usable by
+    this process and a 1-minute load average at least `margin` cores below their number. (With
+    every core busy, the helper's own start-up, Matplotlib import and model build would only be
+    added to the command's work: the scheduler gives the command no second core.)"""
+    try:
+        n = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        n = os.cpu_count() or 1
+    if n < 2:
+        return False
+    try:
+        return os.getloadavg()[0] <= n - margin
+    except OSError:     # no load average on this system
+        return True
+
+
 class PictureHelper:
     """One helper process; jobs are answered in the order they were submitted."""
 
