@@ -97,6 +97,7 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     if solver != "paper" and rtol is not None:
         raise ValueError("rtol (--rtol) applies to the paper solver only (--solver paper)")
     p = load_parameters(params)
+    lap("read_parameters")
     helper = None
     if parallel_figures is None:
         from scenarios.common.picture_helper import core_free
@@ -121,6 +122,7 @@ def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver,
     from model import postprocess as pp
     from model.statics import ode2_rhs
     from model.solver import max_eigenvalue
+    lap("imports")
 
     model = BogieModel(p, speed_kmh=speed, load_t=load, rig=rig)
     lap("build_model")
