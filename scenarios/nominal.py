@@ -78,8 +78,9 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     "equilibrium" (static equilibrium plus `perturbation`, default DEFAULT_PERTURBATION) or
     "reference" (q = 0 plus `perturbation`, default none). parallel_figures True: a second
     process (scenarios.common.picture_helper) draws the static snapshot during the integration
-    and HELPER_FIGURES while this process draws the other figures (the same files; if the helper
-    fails, this process draws everything, said once on stderr); False: everything drawn here;
+    and, if it has finished that by the end of the integration, HELPER_FIGURES while this process
+    draws the other figures (the same files; if the helper fails, this process draws everything,
+    said once on stderr); False: everything drawn here;
     None: True if a core is free (picture_helper.core_free).
     Raises model.solver.DivergenceError
     (nothing written) when the run diverges, scenarios.common.cli.UsageError (nothing written) when the
@@ -162,8 +163,10 @@ def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver,
     label = (f"({speed:g} km/h, {load:g} t, paper solver ode45 rtol {rtol:g} atol {atol:g})"
              if solver == "paper" else f"({speed:g} km/h, {load:g} t)")
     fig_kw = dict(modes=modes, perturbation=applied or None, info=info)
+    # figures for the helper only if it is free (its static snapshot done): behind the snapshot
+    # they would wait (a short run ends before the helper has built its model)
     figures_job = (helper.submit_figures(HELPER_FIGURES, res, spectra, label, **fig_kw)
-                   if helper is not None else None)
+                   if helper is not None and helper.done(snapshot_job) else None)
     outdir = Path(out)
     safe_write.make_output_dir(outdir)
     acc = pp.box_accelerations(res)

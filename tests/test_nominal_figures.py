@@ -33,6 +33,8 @@ def _same_outputs(a, b):
 
 
 def test_the_helper_draws_the_pictures_this_process_draws(tmp_path):
+    """The command both ways; a run this short ends before the helper has its model built, so
+    the helper draws the static snapshot and this process the figures."""
     res = run_commands([
         ("helper", "scenarios.nominal", ["--duration", "0.5", "--out", "par",
                                          "--parallel-figures", "on"], tmp_path),
@@ -41,8 +43,24 @@ def test_the_helper_draws_the_pictures_this_process_draws(tmp_path):
     for key, (code, _, err, _) in res.items():
         assert code == 0 and "Traceback" not in err, (key, err[-2000:])
         assert "picture helper" not in err, (key, err[-2000:])   # the helper was used
-    assert "figures_from_helper" in res["helper"][2]
-    assert "figures_from_helper" not in res["here"][2]
+    assert "start_helper" in res["helper"][2] and "start_helper" not in res["here"][2]
+    _same_outputs(tmp_path / "par", tmp_path / "ser")
+
+
+def test_the_helper_draws_its_figures_as_this_process_does(tmp_path, monkeypatch, capsys):
+    """The helper's share of the figures (HELPER_FIGURES), as in a long run: this process waits
+    for the helper's snapshot before the figures are shared out."""
+    from scenarios import nominal
+
+    def done_after_waiting(self, ticket):
+        self._read(ticket, picture_helper.WAIT_S)
+        return True
+    monkeypatch.setattr(picture_helper.PictureHelper, "done", done_after_waiting)
+    s = nominal.run(duration=0.5, out=str(tmp_path / "par"), quiet=True, parallel_figures=True)
+    assert "figures_from_helper" in s["timing_s"]
+    s = nominal.run(duration=0.5, out=str(tmp_path / "ser"), quiet=True, parallel_figures=False)
+    assert "figures_from_helper" not in s["timing_s"]
+    assert capsys.readouterr().err == ""
     _same_outputs(tmp_path / "par", tmp_path / "ser")
 
 

@@ -106,14 +106,26 @@ class PictureHelper:
         return self.submit("figures", names=list(names), result=slim, spectra=spectra,
                            title=title, **kw)
 
+    def done(self, ticket):
+        """True once job `ticket` is answered (or the helper has failed), without waiting."""
+        self._read(ticket, 0.0)
+        return ticket is None or ticket in self._replies or bool(self.failed)
+
     def result(self, ticket):
         """The answer to job `ticket`, or None if the helper failed (said once on stderr)."""
         if ticket is None:
             return None
-        t_end = time.monotonic() + WAIT_S
+        self._read(ticket, WAIT_S)
+        return self._replies.pop(ticket, None)
+
+    def _read(self, ticket, wait_s):
+        """Read the answers that came until job `ticket`'s is in, at most wait_s seconds."""
+        if ticket is None:
+            return
+        t_end = time.monotonic() + wait_s
         while ticket not in self._replies and not self.failed:
             try:
-                ready = self._answers.poll(POLL_S)
+                ready = self._answers.poll(min(POLL_S, wait_s))
                 if ready:
                     got, ok, value = self._answers.recv()
                     if not ok:   # this job failed in the helper; the others may still work
@@ -123,11 +135,12 @@ class PictureHelper:
                         self._replies[got] = value
                 elif not self.proc.is_alive():
                     self._fail(f"it ended (exit code {self.proc.exitcode})")
-                elif time.monotonic() > t_end:
-                    self._fail(f"it did not answer within {WAIT_S:g} s")
+                elif time.monotonic() >= t_end:
+                    if wait_s > 0:
+                        self._fail(f"it did not answer within {wait_s:g} s")
+                    return
             except (EOFError, OSError) as err:
                 self._fail(f"it ended ({type(err).__name__})")
-        return self._replies.pop(ticket, None)
 
     def close(self):
         """End the helper (it is terminated, not asked: every answer needed has been read)."""
