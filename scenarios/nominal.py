@@ -106,19 +106,18 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
     if parallel_figures:   # the input is read: the helper starts on the other core
         from scenarios.common.picture_helper import PictureHelper
         helper = PictureHelper()
-        helper.submit("warm")
-        snapshot_job = helper.submit_snapshot(p, speed, load, rig)
+        helper.submit("warm")   # Matplotlib imported while this process builds its model
         lap("start_helper")
     try:
         return _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver, rtol,
-                    start, perturbation, force, helper, snapshot_job if helper else None, lap, timing)
+                    start, perturbation, force, helper, lap, timing)
     finally:
         if helper is not None:
             helper.close()
 
 
 def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver, rtol, start,
-         perturbation, force, helper, snapshot_job, lap, timing):
+         perturbation, force, helper, lap, timing):
     from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
     from model import postprocess as pp
     from model.statics import ode2_rhs
@@ -131,6 +130,10 @@ def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver,
     ode2_rhs(model, q_static, np.zeros_like(q_static))
     front, rear = (r.copy() for r in model.contact_loads.records)
     lap("static_equilibrium")
+    # the helper builds its model only now: the contact kernels are compiled and in numba's
+    # cache (with a cold cache, a helper started on its model at once compiled them too, at the
+    # same time as this process: twice the compile's CPU); it loads them from the cache
+    snapshot_job = helper.submit_snapshot(p, speed, load, rig) if helper is not None else None
     max_eigenvalue(model)      # linearised model for the automatic stable step (cached)
     from scenarios.common import cli
     cli.check_steps(model, duration, force, "--duration/--speed/--load/--atol/--rtol",

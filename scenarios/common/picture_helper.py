@@ -8,6 +8,13 @@ the static snapshot (`submit_snapshot`) while the parent integrates, some of the
 writes a file: the parent writes them all through scenarios.common.safe_write, so the interrupt
 clean-up (its manifest of the files this run wrote) stays complete.
 
+The helper's model needs the compiled contact kernels (numba, cached on disk). The parent sends
+the snapshot job once its own model is built and its static equilibrium solved: the kernels are
+compiled and in the cache by then, and the helper loads them from there. (With a cold cache, a
+helper that built its model at once compiled the same kernels at the same time as its parent:
+twice the compile's CPU, on the core the parent compiles on, and two processes writing one
+cache.) `compiles` gives the number of numba compiles in the helper: 0 when it was so used.
+
 Failure is never fatal: a helper that cannot start, dies, answers with an error or does not
 answer within `WAIT_S` gives None for that job (the parent then draws it itself) and says so
 once on stderr. The helper ignores Ctrl-C (the parent's interrupt handler terminates it with
@@ -96,7 +103,9 @@ class PictureHelper:
     def submit_snapshot(self, params, speed, load, rig, **kw):
         """The static snapshot's files ({name: bytes}, scene.static_snapshot_files) of the model
         BogieModel(params, speed, load, rig) at its static equilibrium, which the helper computes
-        itself: `result` gives (q_static, files) for the parent to check its q_static against."""
+        itself: `result` gives (q_static, files) for the parent to check its q_static against.
+        Send it after this process has built the same model and solved its static equilibrium:
+        the helper then loads the compiled kernels from numba's cache instead of compiling them."""
         return self.submit("snapshot", params=params, speed=speed, load=load, rig=rig, kw=kw)
 
     def submit_figures(self, names, result, spectra, title="", **kw):
@@ -105,6 +114,11 @@ class PictureHelper:
         slim = {k: result[k] for k in ("t", "q", "qtt")}
         return self.submit("figures", names=list(names), result=slim, spectra=spectra,
                            title=title, **kw)
+
+    def compiles(self):
+        """The number of numba compiles (functions compiled, not loaded from the cache) in the
+        helper so far, after the jobs sent before (None if the helper has failed)."""
+        return self.result(self.submit("compiles"))
 
     def done(self, ticket):
         """True once job `ticket` is answered (or the helper has failed), without waiting."""
@@ -197,7 +211,29 @@ def _warm():
     plt.close(fig)
 
 
+_compiles = []   # one entry per numba compile in this process, once _count_compiles has run
+
+
+def _count_compiles():
+    """Count numba's compiles in this process from now on (numba's event API: a compile is a
+    function compiled, not one loaded from the on-disk cache). Called by the jobs that import
+    the model (numba), before they import it."""
+    if getattr(_count_compiles, "done", False):
+        return
+    from numba.core import event
+
+    class Counter(event.Listener):
+        def on_start(self, ev):
+            _compiles.append(getattr(ev.data.get("dispatcher"), "__name__", "?"))
+
+        def on_end(self, ev):
+            pass
+    event.register("numba:compile", Counter())
+    _count_compiles.done = True
+
+
 def _snapshot(params, speed, load, rig, kw):
+    _count_compiles()
     from model.bogie import BogieModel
     from model.statics import ode2_rhs
     from scenarios.common import scene
@@ -209,11 +245,13 @@ def _snapshot(params, speed, load, rig, kw):
 
 
 def _figures(names, result, spectra, title="", **kw):
+    _count_compiles()
     from model import postprocess as pp
     return dict(pp.figure_pngs(result, spectra, title, names=names, **kw))
 
 
-_JOBS = {"ping": os.getpid, "warm": _warm, "snapshot": _snapshot, "figures": _figures}
+_JOBS = {"ping": os.getpid, "warm": _warm, "snapshot": _snapshot, "figures": _figures,
+         "compiles": lambda: len(_compiles)}
 
 
 def _serve(jobs, answers, parent):
