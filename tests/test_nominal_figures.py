@@ -146,3 +146,46 @@ def test_auto_starts_a_helper_only_on_a_free_core(monkeypatch):
     monkeypatch.setattr(picture_helper.os, "sched_getaffinity", lambda pid: {0})
     monkeypatch.setattr(picture_helper.os, "getloadavg", lambda: (0.0, 0.0, 0.0))
     assert picture_helper.core_free() is False
+
+
+_COUNT_COMPILES = """
+import json, sys
+from numba.core import event
+from scenarios import nominal
+from scenarios.common import picture_helper as ph
+n = {"command": 0}
+
+class Count(event.Listener):
+    def on_start(self, ev):
+        n["command"] += 1
+
+    def on_end(self, ev):
+        pass
+
+event.register("numba:compile", Count())
+close = ph.PictureHelper.close
+
+def counting_close(self):
+    if self.proc is not None:
+        n["helper"] = self.compiles()
+    close(self)
+
+ph.PictureHelper.close = counting_close
+nominal.run(duration=0.2, out=sys.argv[1], quiet=True, parallel_figures=True)
+print(json.dumps(n))
+"""
+
+
+def test_with_a_cold_cache_only_the_command_compiles_the_kernels(tmp_path):
+    """A first run (an empty numba cache): the command compiles the contact kernels, the helper
+    loads them from the cache the command wrote (its model is built after the command's static
+    equilibrium) and compiles nothing; its static snapshot is used."""
+    import json
+    env = {**ENV, "NUMBA_CACHE_DIR": str(tmp_path / "numba_cache")}
+    proc = subprocess.run([sys.executable, "-c", _COUNT_COMPILES, str(tmp_path / "out")],
+                          cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0 and "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    assert "picture helper" not in proc.stderr, proc.stderr[-2000:]     # the helper was used
+    n = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert n["command"] > 0, n              # the cache was cold: the command compiled
+    assert n["helper"] == 0, n
