@@ -189,3 +189,21 @@ def test_with_a_cold_cache_only_the_command_compiles_the_kernels(tmp_path):
     n = json.loads(proc.stdout.strip().splitlines()[-1])
     assert n["command"] > 0, n              # the cache was cold: the command compiled
     assert n["helper"] == 0, n
+
+
+def test_the_helper_starts_without_the_contact_package():
+    """The helper's start (its module and the parent-death watchdog) imports no contact
+    package: on a fresh clone the package's one-line "compiling the contact kernels" notice is
+    the command's alone (the helper imports the package for its model, once the kernels are
+    cached)."""
+    code = ("import multiprocessing as mp, os, sys\n"
+            "from scenarios.common import picture_helper\n"
+            "jobs_r, jobs_w = mp.Pipe(duplex=False)\n"
+            "answers_r, answers_w = mp.Pipe(duplex=False)\n"
+            "jobs_w.close()\n"                      # no jobs: the helper starts and ends
+            "picture_helper._serve(jobs_r, answers_w, os.getppid())\n"
+            "print('contact' in sys.modules, 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], env=ENV, capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "False"], out.stdout

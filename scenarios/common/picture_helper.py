@@ -261,7 +261,7 @@ def _serve(jobs, answers, parent):
     the helper, nor the other way round)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # Ctrl-C is the parent's to handle
     signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-    from scenarios.common.executors import end_with_parent
+    from scenarios.common.parent_death import end_with_parent   # imports no model (contact)
     end_with_parent(parent)
     import queue
     todo, done = queue.Queue(), queue.Queue()
