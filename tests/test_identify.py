@@ -441,3 +441,44 @@ def test_shrinkage_vanishes_with_many_runs_and_grows_with_few():
     assert a < 0.01 and np.allclose(Rs, C, atol=0.02)
     _, a_few = health._shrunk_correlation(rng.standard_normal((8, 30)))
     assert a_few > 0.5
+
+
+
+def _carrier_library(rng, shift, n_units=12, sd_b=2.0, sd_w=0.3):
+    """Healthy units with offsets N(0, sd_b^2) and 2 runs each (N(0, sd_w^2)); fault A@1L at
+    severity 1 on the units u0 and u1 (their offsets plus the shift); returns (library, offsets)."""
+    rows = []
+    off = {f"u{u}": rng.normal(0, sd_b, shift.size) for u in range(n_units)}
+    for u, o in off.items():
+        for _s in range(2):
+            rows.append({"fault": "none", "location": "-", "severity": 0.0, "unit": u,
+                         **{f"f{j}": v for j, v in enumerate(o + rng.normal(0, sd_w, o.size))}})
+    for u in ("u0", "u1"):
+        x = off[u] + shift + rng.normal(0, sd_w, shift.size)
+        rows.append({"fault": "A", "location": "1L", "severity": 1.0, "unit": u,
+                     **{f"f{j}": v for j, v in enumerate(x)}})
+    df = pd.DataFrame(rows)
+    df["speed_kmh"], df["load_t"] = 50.0, 10.0
+    return health.Library.from_table(df), off
+
+
+def test_fault_signature_paired_by_unit_removes_the_carrier_units_offsets(monkeypatch):
+    """A fault carried by two library units with large unit offsets (between-unit sd 2 dB,
+    within-unit 0.3 dB): a recording that is exactly the fault's true signature on the fleet's
+    mean unit (fleet mean + shift) is read back at severity 1 with the signature predicted within
+    the within-unit noise when each faulty run is taken relative to its own unit's healthy runs;
+    the raw means of the faulty runs carry the two units' offsets (expected RMS error
+    2 / sqrt(2) = 1.4 dB). Over 30 random libraries."""
+    shift = np.r_[4.0, 4.0, 0.0]
+    err = {True: [], False: []}
+    for seed in range(30):
+        lib, off = _carrier_library(np.random.default_rng(100 + seed), shift)
+        H = lib.X[lib.labels["fault"] == "none"]
+        x = H.mean(axis=0) + shift
+        for flag in (True, False):
+            monkeypatch.setattr(health, "PAIRED_SIGNATURES", flag)
+            r = health.posterior(x, lib, 50.0, 10.0)
+            assert r["paired_fault_runs"] == (2 if flag else 0)
+            assert r["fault"] == "A"
+            err[flag].append(float(np.sqrt(np.mean((r["predicted"] - x) ** 2))))
+    assert np.mean(err[True]) < 0.3 < 0.8 < np.mean(err[False])

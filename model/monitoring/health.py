@@ -26,7 +26,9 @@ operating points. `posterior(x, library, speed_kmh, load_t)`:
   EXTRAPOLATE of the last step, within the fault's allowed range `severity_limits`), the
   feature mean of a grid severity interpolated linearly (in dB) between the library
   severities' means, with the healthy mean as the anchor at severity 0, and extended by the
-  last segment's slope;
+  last segment's slope; each faulty run counts relative to its own unit's healthy runs at the
+  operating point (`_unit_paired`: the fault's change on a unit, without that unit's offset
+  from the fleet), where the library has them;
 * likelihood: Student-t per feature (nu = healthy groups - 1, at least 3) with scale the fleet
   scatter x sqrt(1 + 1 / n) (n: runs behind the mean), summed over the features and divided by
   d / d_eff: the features of the four channels and of neighbouring bands are correlated, so
@@ -67,6 +69,8 @@ LIKELIHOOD = "multivariate"       # the features' joint Student-t with the fleet
                                   # ("independent": per feature, tempered by d / d_eff)
 FALSE_ALARM = 0.05                # the healthy recordings of unseen units called faulty, the
                                   # rate the prior weight of "none" is calibrated to (`calibrate`)
+PAIRED_SIGNATURES = True          # a fault's signature relative to its own unit's healthy runs
+                                  # (`_unit_paired`); False: the faulty runs' raw means
 SKIP_S = 0.2                      # s: a twin run starts at its static equilibrium plus a small
                                   # perturbation and rings for about 0.2 s (the dataset's
                                   # transient_note); the library's features leave it out
@@ -186,6 +190,33 @@ def _scatter(Xh, groups):
     return np.nanstd(Xh, axis=0, ddof=1), Xh.shape[0], "seeds"
 
 
+def _unit_paired(X, L, at, h, mu_h):
+    """(feature rows with each faulty run's unit offset removed, the number of runs paired).
+
+    A faulty library run of bogie unit u at the operating point is taken relative to that
+    unit's own healthy runs there and placed on the fleet's healthy mean: x - mean_h(u) + mu_h.
+    The fault's signature is then the change the fault makes on a unit, not that change plus the
+    offsets of the one or two units that carry it in the library (the 300-2000 Hz band levels
+    differ between units by several dB, mostly through the wheels' roughness). Runs of units
+    without healthy runs at the point, and libraries without a ``unit`` label, are left as
+    they are."""
+    if "unit" not in L:
+        return X, 0
+    units = L["unit"].astype(str)
+    out = X.copy()
+    paired = 0
+    faulty = at & ~h
+    for u in set(units[faulty]):
+        hu = h & (units == u)
+        if not hu.any():
+            continue
+        off = np.nanmean(X[hu], axis=0) - mu_h
+        sel = faulty & (units == u)
+        out[sel] = X[sel] - np.where(np.isfinite(off), off, 0.0)
+        paired += int(sel.sum())
+    return out, paired
+
+
 def _shrunk_correlation(X):
     """(correlation matrix shrunk towards the identity, the shrinkage) of the runs X (n x d):
     R* = (1 - a) R + a mu I with mu = tr(R) / d and the Ledoit-Wolf intensity a = min(1, b^2 /
@@ -274,11 +305,12 @@ def posterior(x, library, speed_kmh, load_t, prior=None, severity_limits=None):
                       "means": [mu_h]}}
     loc = L["location"].astype(str)
     sev = L["severity"].astype(float)
+    Xf, paired = _unit_paired(library.X, L, at, h, mu_h) if PAIRED_SIGNATURES else (library.X, 0)
     for name, where in sorted(set(zip(fault[at & (fault != HEALTHY)],
                                       loc[at & (fault != HEALTHY)]))):
         rows = at & (fault == name) & (loc == where)
         svals = sorted(set(sev[rows]))
-        means = [np.nanmean(library.X[rows & (sev == s)], axis=0) for s in svals]
+        means = [np.nanmean(Xf[rows & (sev == s)], axis=0) for s in svals]
         counts = [int((rows & (sev == s)).sum()) for s in svals]
         anchors_s = np.array([0.0] + svals)
         anchors_m = np.array([mu_h] + means)
@@ -304,7 +336,7 @@ def posterior(x, library, speed_kmh, load_t, prior=None, severity_limits=None):
                                                        "library_load_t": m0},
            "healthy_runs": int(h.sum()), "scatter_groups": n_groups, "scatter_over": kind,
            "features_used": int(use.sum()), "healthy_mean": mu_h, "scatter": sd,
-           "temper": temper, "effective_features": d_eff,
+           "temper": temper, "effective_features": d_eff, "paired_fault_runs": paired,
            "hypotheses": {}}
     for k, hv in hyps.items():
         p = np.exp(logp[k] - np.max(logp[k]))
