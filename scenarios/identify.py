@@ -123,8 +123,9 @@ def write_library_table(out, params_file, progress=False):
             "sample_rate_hz": rate, "features": health.feature_names(),
             "skip_s": skip / rate, "record_s": (n - skip) / rate,
             "bands_hz": [list(b) for b in health.BANDS],
-            "envelope_band_hz": list(health.ENVELOPE_BAND),
-            "envelope_lines": list(health.ENVELOPE_LINES), "line_tol": health.LINE_TOL,
+            "envelope_bands_hz": [list(b) for b in health.ENVELOPE_BANDS],
+            "envelope_combs": {k: list(v[0]) for k, v in health.ENVELOPE_COMBS.items()},
+            "kurtosis_bands_hz": [list(b) for b in health.KURTOSIS_BANDS], "line_tol": health.LINE_TOL,
             "order_count": health.ORDER_COUNT,
             "params_sha256": hashlib.sha256(Path(params_file).read_bytes()).hexdigest(),
             "cases": len(rows), "operating_points": sorted(
@@ -169,6 +170,7 @@ def library_calibration(folder, lib):
     from scenarios.common.store import atomic_write
     path = Path(folder) / "calibration.json"
     settings = {"likelihood": health.LIKELIHOOD, "false_alarm": health.FALSE_ALARM,
+                "severity_coverage": health.SEVERITY_COVERAGE,
                 "features_sha256": lib.meta["features_sha256"]}
     try:
         cal = json.loads(path.read_text())
@@ -176,8 +178,9 @@ def library_calibration(folder, lib):
             return cal["points"]
     except (OSError, ValueError):
         pass
-    points = health.calibrate(lib, health.FALSE_ALARM,
-                              {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()})
+    limits = {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()}
+    points = health.calibrate(lib, health.FALSE_ALARM, limits)
+    points["severity"] = health.calibrate_severity(lib, limits)
     try:
         atomic_write(path, json.dumps({"settings": settings, "points": points}, indent=1))
     except OSError:
@@ -254,7 +257,7 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
     except RecordingError as err:
         msg = str(err)
         raise UsageError(msg if msg.startswith("--") else f"--recording {msg}") from None
-    top = max(health.BANDS[-1][1], health.ENVELOPE_BAND[1])
+    top = max(health.BANDS[-1][1], health.ENVELOPE_BANDS[-1][1])
     if rec.original_rate_hz is not None and rec.original_rate_hz / 2 < top:
         warnings.append(f"the recording was sampled at {rec.original_rate_hz:g} Hz: its content "
                         f"ends at {rec.original_rate_hz / 2:g} Hz, below the library's feature "
@@ -292,7 +295,9 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
         prior[health.HEALTHY] = math.exp(cal["none_log_weight"])
     try:
         post = health.posterior(x, lib, v, load_t, prior,
-                                {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()})
+                                {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()},
+                                {f: c["severity_temper"] for f, c in
+                                 library_calibration(library, lib).get("severity", {}).items()})
     except ValueError as err:
         raise UsageError(f"--library {library}: {err}") from None
     v0, m0 = post["operating_point"]["library_speed_kmh"], post["operating_point"]["library_load_t"]

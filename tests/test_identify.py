@@ -322,26 +322,36 @@ def test_blind_score_command(synthetic_library, tmp_path, capsys):
 
 def test_features_against_analytic_levels():
     """Band power of a sine A sin(2 pi f t) in its band: A^2 / 2 (10 log10, dB); white noise of
-    variance s^2 at rate fs: s^2 (hi - lo) / (fs / 2) in a band; the envelope line at BPFO of an
-    impulse train at BPFO stands far above the one of noise; the wheel order level of a comb at
-    the wheel orders far above that of noise."""
-    fr = {"wheel": 4.8, "roller": 12.6, "shaft": 4.8, "BPFO": 41.7, "BPFI": 54.4, "2xBSF": 35.4}
+    variance s^2 at rate fs: s^2 (hi - lo) / (fs / 2) in a band, and its band-passed kurtosis 3
+    (Gaussian: 4.77 dB); the outer race's envelope lines (BPFO and harmonics) of an impulse train
+    at BPFO ringing a 1.5 kHz resonance stand far above those of noise and above the other
+    faults' line sets, in both envelope bands, and its kurtosis far above 3; the wheel order
+    level of a comb at the wheel orders far above that of noise."""
+    fr = {"wheel": 4.8, "roller": 12.6, "shaft": 4.8, "FTF": 2.09, "BPFO": 41.7,
+          "2xBPFO": 83.4, "3xBPFO": 125.1, "BPFI": 54.4, "BPFI-shaft": 49.6, "BPFI+shaft": 59.2,
+          "2xBSF": 35.4, "2xBSF-FTF": 33.3, "2xBSF+FTF": 37.5}
     t = np.arange(4 * 5120) / FS
     A = 2.0
     f = health.channel_features(A * np.sin(2 * np.pi * 150.0 * t), FS, fr)
     names = [n.split(":", 1)[1] for n in health.feature_names()[:len(f)]]
-    assert f[names.index("band:100-300")] == pytest.approx(10 * math.log10(A * A / 2), abs=0.05)
+    assert f[names.index("band:80-160")] == pytest.approx(10 * math.log10(A * A / 2), abs=0.05)
     rng = np.random.default_rng(0)
     noise = rng.standard_normal(t.size)
     fn = health.channel_features(noise, FS, fr)
-    expect = 10 * math.log10((800 - 300) / (FS / 2))
-    assert fn[names.index("band:300-800")] == pytest.approx(expect, abs=0.3)
+    expect = 10 * math.log10((640 - 320) / (FS / 2))
+    assert fn[names.index("band:320-640")] == pytest.approx(expect, abs=0.3)
+    assert fn[names.index("kurt:1000-2000")] == pytest.approx(10 * math.log10(3.0), abs=0.3)
     w = 2 * math.pi * 1500.0
     h = np.exp(-0.05 * w * t[:400]) * np.sin(w * t[:400])
     imp = np.zeros(t.size)
     imp[(np.arange(0, 4, 1 / fr["BPFO"]) * FS).astype(int)] = 1.0
     fi = health.channel_features(np.convolve(imp, h)[:t.size] * 5 + noise, FS, fr)
-    assert fi[names.index("env:BPFO")] > fn[names.index("env:BPFO")] + 10
+    for band in ("500-2000", "1500-2040"):
+        outer = names.index(f"env{band}:outer")
+        assert fi[outer] > fn[outer] + 10
+        assert fi[outer] > fi[names.index(f"env{band}:inner")] + 5
+        assert fi[outer] > fi[names.index(f"env{band}:roller")] + 5
+    assert fi[names.index("kurt:1000-2000")] > 10 * math.log10(3.0) + 3
     comb = sum(np.sin(2 * np.pi * k * fr["wheel"] * t) for k in range(1, 11))
     fc = health.channel_features(comb + 0.1 * noise, FS, fr)
     assert fc[names.index("order:wheel")] > fn[names.index("order:wheel")] + 20
@@ -482,3 +492,56 @@ def test_fault_signature_paired_by_unit_removes_the_carrier_units_offsets(monkey
             assert r["fault"] == "A"
             err[flag].append(float(np.sqrt(np.mean((r["predicted"] - x) ** 2))))
     assert np.mean(err[True]) < 0.3 < 0.8 < np.mean(err[False])
+
+
+def test_severity_temper_widens_a_gaussian_posterior_by_its_square_root():
+    """A Gaussian severity posterior N(1, 0.1^2) on a fine grid: the 90 % interval is
+    1 +- 1.645 x 0.1; tempered by T it is that of N(1, T 0.1^2), 1 +- 1.645 x 0.1 sqrt(T)."""
+    from scipy import stats
+    grid = np.linspace(-2.0, 4.0, 60001)
+    p = np.exp(-0.5 * ((grid - 1.0) / 0.1) ** 2)
+    for T in (1.0, 4.0, 9.0):
+        lo, med, hi = health.severity_quantiles(grid, p / p.sum(), T)
+        z = stats.norm.ppf(0.95) * 0.1 * math.sqrt(T)
+        assert (lo, med, hi) == pytest.approx((1 - z, 1.0, 1 + z), abs=2e-4)
+
+
+def test_calibrated_severity_interval_covers_unseen_units():
+    """A fault whose change differs from unit to unit (the shift per unit of severity drawn
+    N(6, 2^2) dB on 30 features, 10 carrier units at severities 0.5, 1, 1.5, 2) and a seed
+    scatter of 0.5 dB: untempered, the severity posterior of a unit the library has not seen is
+    too narrow (its 90 % interval holds the truth in far fewer than 90 % of new units); with the
+    temperature calibrated on the library alone (leave one unit out) the interval holds it in
+    80-97 % of 200 new units' recordings."""
+    rng = np.random.default_rng(21)
+    d, sevs = 30, (0.5, 1.0, 1.5, 2.0)
+
+    def unit_rows(u, fault):
+        off = rng.normal(0, 1.0, d)
+        slope = rng.normal(6.0, 2.0, d)
+        rows = [{"fault": "none", "location": "-", "severity": 0.0, "unit": u,
+                 **{f"f{j}": v for j, v in enumerate(off + rng.normal(0, 0.5, d))}}
+                for _ in range(2)]
+        if fault:
+            rows += [{"fault": "A", "location": "1L", "severity": s, "unit": u,
+                      **{f"f{j}": v for j, v in enumerate(off + slope * s
+                                                         + rng.normal(0, 0.5, d))}}
+                     for s in sevs]
+        return rows
+    rows = [r for u in range(10) for r in unit_rows(f"c{u}", True)]
+    rows += [r for u in range(10) for r in unit_rows(f"h{u}", False)]
+    df = pd.DataFrame(rows)
+    df["speed_kmh"], df["load_t"] = 50.0, 10.0
+    lib = health.Library.from_table(df)
+    cal = health.calibrate_severity(lib)["A"]
+    T = cal["severity_temper"]
+    assert T > 1 and cal["coverage"] >= 0.9 > cal["coverage_untempered"]
+    hit = {1.0: 0, T: 0}
+    for _ in range(200):
+        s = rng.uniform(0.5, 2.0)
+        x = rng.normal(0, 1.0, d) + rng.normal(6.0, 2.0, d) * s + rng.normal(0, 0.5, d)
+        for t in hit:
+            r = health.posterior(x, lib, 50.0, 10.0, {"none": 1e-12}, None, {"A": t})
+            hit[t] += r["severity_interval"][0] <= s <= r["severity_interval"][1]
+    assert hit[1.0] < 0.85 * 200
+    assert 0.8 * 200 <= hit[T] <= 0.97 * 200

@@ -3,13 +3,19 @@
 Features (`features(signals, rate_hz, freqs)`), per axle-box channel, all in dB:
 
 * ``band:<lo>-<hi>``  band power of the Welch PSD (Hann, half-overlapping segments of half the
-  record rounded down to a power of two) in the bands BANDS (Hz); the lowest, 1-20 Hz, is the
-  low-frequency level that the suspension faults (weak spring, Lenoir friction, loose box) move
-  through the body modes and the static load shift;
-* ``env:<line>``      squared-envelope line level at the bearing lines BPFO, BPFI and 2xBSF
-  (model.monitoring.signals.squared_envelope_spectrum in the band ENVELOPE_BAND): the largest SES bin
-  within +-LINE_TOL of the line (roller slip) over the SES median in 0.5-1.5 x the line without
-  the +-LINE_TOL windows of the line's own harmonics and +-1 shaft-rate sidebands;
+  record rounded down to a power of two) in the bands BANDS (Hz): octaves from 10 Hz to 2 kHz.
+  The suspension faults (weak spring, Lenoir friction, loose box) move them through the body and
+  wheelset modes and the static load shift: a softer front spring raises the diagonal rear box
+  by 5-10 dB below 40 Hz and lowers it around 100-200 Hz, which a single 20-100 Hz band would
+  average away; a loose box moves its own 1-2 kHz box modes;
+* ``env<lo>-<hi>:<fault>``  squared-envelope line level of a bearing fault's lines in the band
+  (ENVELOPE_BANDS, Hz; model.monitoring.signals.squared_envelope_spectrum): 10 x the mean log10
+  `find_line` level of the lines of ENVELOPE_COMBS (outer race: BPFO and its 2nd and 3rd
+  harmonics; inner race: BPFI and its +-shaft sidebands; roller: 2xBSF and its +-FTF sidebands),
+  each within +-LINE_TOL (roller slip), its background without the fault's own sideband comb
+  (model.monitoring.detectors.envelope_level);
+* ``kurt:<lo>-<hi>``  the kurtosis (dB) of the band-passed signal in KURTOSIS_BANDS: a spall's
+  impacts, whichever race;
 * ``order:wheel`` / ``order:roller``  the power at the first ORDER_COUNT harmonics of the wheel
   (roller) rate over the median power between them (Hann amplitude spectrum).
 
@@ -39,9 +45,11 @@ operating points. `posterior(x, library, speed_kmh, load_t)`:
   12:1990-2009, eq. 5), with at least MIN_RUNS_EFFECTIVE healthy runs; with fewer, d / d_eff
   = TEMPER (an estimate: about one channel's worth of evidence of four);
 * prior: flat over the hypotheses (none and each fault@location equal), uniform over the
-  severity grid, unless `prior` gives weights per hypothesis;
+  severity grid, unless `prior` gives weights per hypothesis (the calibrated weight of "none":
+  `calibrate`);
 * result: probabilities per hypothesis (summing to 1 with "none"), the most probable one, its
-  severity (posterior median) and 90 % interval (5 % and 95 % posterior quantiles on the grid).
+  severity (posterior median) and 90 % interval (5 % and 95 % quantiles of its severity
+  posterior on the grid, tempered by the fault's calibrated temperature, `calibrate_severity`).
 """
 from __future__ import annotations
 
@@ -50,9 +58,24 @@ from dataclasses import dataclass
 
 import numpy as np
 
-BANDS = ((1.0, 20.0), (20.0, 100.0), (100.0, 300.0), (300.0, 800.0), (800.0, 2000.0))
-ENVELOPE_BAND = (500.0, 2000.0)   # Hz: above the roughness bulk, below the anti-alias filter
-ENVELOPE_LINES = ("BPFO", "BPFI", "2xBSF")
+BANDS = ((1.0, 10.0), (10.0, 20.0), (20.0, 40.0), (40.0, 80.0), (80.0, 160.0), (160.0, 320.0),
+         (320.0, 640.0), (640.0, 1000.0), (1000.0, 1400.0), (1400.0, 2000.0))
+                                  # Hz: octaves from 10 Hz, split at the housed box modes
+                                  # (1.15-1.21 kHz, MODEL.md 3.1); below 10 Hz one band (a 1.3 s
+                                  # record resolves 2.5 Hz)
+ENVELOPE_BANDS = ((500.0, 2000.0), (1500.0, 2040.0))
+                                  # Hz: the squared envelope's bands: above the roughness bulk,
+                                  # and above the housed box modes, where a spall's impacts stand
+                                  # out most against the fleet (scenarios/IDENTIFY.md)
+ENVELOPE_BAND = ENVELOPE_BANDS[0]
+ENVELOPE_COMBS = {"outer": (("BPFO", "2xBPFO", "3xBPFO"), ()),
+                  "inner": (("BPFI", "BPFI-shaft", "BPFI+shaft"), ("shaft",)),
+                  "roller": (("2xBSF", "2xBSF-FTF", "2xBSF+FTF"), ("FTF",))}
+                                  # each bearing fault's lines and its modulating rotations
+                                  # (MODEL.md 3.1: an inner-race spall turns with the shaft, a
+                                  # roller spall with the cage)
+ENVELOPE_LINES = tuple(ENVELOPE_COMBS)
+KURTOSIS_BANDS = ((1000.0, 2000.0),)
 LINE_TOL = 0.02                   # relative: 1-2 % roller slip
 ORDER_COUNT = 10
 SIGMA_FLOOR_DB = 0.3
@@ -80,8 +103,9 @@ LABELS = ("case", "key", "fault", "location", "severity", "severity_unit", "spee
 
 
 def feature_names(channels=("ab1L", "ab1R", "ab2L", "ab2R")):
-    per = ([f"band:{lo:g}-{hi:g}" for lo, hi in BANDS] + [f"env:{n}" for n in ENVELOPE_LINES]
-           + ["order:wheel", "order:roller"])
+    env = [f"env{lo:g}-{hi:g}:{n}" for lo, hi in ENVELOPE_BANDS for n in ENVELOPE_COMBS]
+    per = ([f"band:{lo:g}-{hi:g}" for lo, hi in BANDS] + env
+           + [f"kurt:{lo:g}-{hi:g}" for lo, hi in KURTOSIS_BANDS] + ["order:wheel", "order:roller"])
     return [f"{c}:{p}" for c in channels for p in per]
 
 
@@ -92,7 +116,7 @@ def _db(x):
 def channel_features(x, rate_hz, freqs):
     """The features of one channel (list, in the order of feature_names)."""
     from scipy.signal import welch
-    from model.monitoring.signals import squared_envelope_spectrum
+    from model.monitoring.signals import bandpass
     x = np.asarray(x, dtype=float) - np.mean(x)
     n = x.size
     nper = 2 ** int(math.floor(math.log2(max(n // 2, 16))))
@@ -101,17 +125,10 @@ def channel_features(x, rate_hz, freqs):
     for lo, hi in BANDS:
         m = (f >= lo) & (f < hi)
         out.append(_db(np.trapezoid(P[m], f[m])) if m.sum() >= 2 else float("nan"))
-    hi = min(ENVELOPE_BAND[1], 0.45 * rate_hz)
-    fe, S = squared_envelope_spectrum(x, rate_hz, (ENVELOPE_BAND[0], hi))
-    shaft = freqs.get("shaft", freqs["wheel"])
-    for name in ENVELOPE_LINES:
-        f0 = freqs[name]
-        win = np.abs(fe - f0) <= max(LINE_TOL * f0, fe[1])
-        bg = (fe > 0.5 * f0) & (fe < 1.5 * f0)
-        for g in (f0, f0 - shaft, f0 + shaft):
-            bg &= np.abs(fe - g) > max(LINE_TOL * f0, 2 * fe[1])
-        out.append(_db(S[win].max() / np.median(S[bg])) if win.any() and bg.sum() > 4
-                   else float("nan"))
+    out += _comb_levels(x, rate_hz, freqs)
+    for lo, hi in KURTOSIS_BANDS:
+        xb = bandpass(x, rate_hz, (lo, min(hi, 0.45 * rate_hz)))
+        out.append(_db(np.mean(xb ** 4) / max(np.mean(xb ** 2) ** 2, 1e-300)))
     w = np.hanning(n)
     A2 = np.abs(np.fft.rfft(x * w)) ** 2
     df = rate_hz / n
@@ -128,6 +145,25 @@ def channel_features(x, rate_hz, freqs):
             if around.size:
                 b += np.median(around)
         out.append(_db(e / b) if b > 0 else float("nan"))
+    return out
+
+
+def _comb_levels(x, rate_hz, freqs):
+    """Per bearing line set (ENVELOPE_COMBS) and envelope band (ENVELOPE_BANDS): 10 x the mean
+    log10 find_line level of the squared-envelope spectrum at the set's lines, each line's
+    background without the set's own sideband comb (model.monitoring.detectors.envelope_level)."""
+    from model.monitoring.detectors import envelope_level
+    out = []
+    for lo, hi in ENVELOPE_BANDS:
+        band = (lo, min(hi, 0.45 * rate_hz))
+        for name, (lines, mod) in ENVELOPE_COMBS.items():
+            fl = [freqs[n] for n in lines if n in freqs]
+            cm = [freqs[m] for m in mod if m in freqs]
+            try:
+                v = 10.0 * envelope_level(x, rate_hz, fl, LINE_TOL, band, cm)
+            except ValueError:
+                v = float("nan")
+            out.append(v)
     return out
 
 
@@ -254,7 +290,8 @@ def _interp_rows(grid, xs, rows):
     return out
 
 
-def posterior(x, library, speed_kmh, load_t, prior=None, severity_limits=None):
+def posterior(x, library, speed_kmh, load_t, prior=None, severity_limits=None,
+              severity_temper=None):
     """The posterior of feature vector x (library.names order) at the operating point; returns a
     dict (see the module docstring): probabilities, fault, location, severity,
     severity_interval, severity_grid / severity_posterior of the most probable fault@location,
@@ -341,18 +378,71 @@ def posterior(x, library, speed_kmh, load_t, prior=None, severity_limits=None):
     for k, hv in hyps.items():
         p = np.exp(logp[k] - np.max(logp[k]))
         out["hypotheses"][k] = {"grid": hv["grid"], "posterior": p / p.sum()}
+    T = float((severity_temper or {}).get(hyps[best].get("fault"), 1.0))
+    out["severity_temper"] = T
     if best == HEALTHY:
         out.update(fault=HEALTHY, location="-", severity=0.0, severity_interval=[0.0, 0.0],
                    predicted=mu_h)
     else:
         hv = hyps[best]
         p = out["hypotheses"][best]["posterior"]
-        c = np.cumsum(p)
-        q = [float(hv["grid"][min(int(np.searchsorted(c, a)), c.size - 1)])
-             for a in (0.05, 0.5, 0.95)]
+        q = severity_quantiles(hv["grid"], p, T)
         i = int(np.argmax(p))
         out.update(fault=hv["fault"], location=hv["location"], severity=q[1],
                    severity_interval=[q[0], q[2]], predicted=hv["means"][i])
+    return out
+
+
+def severity_quantiles(grid, p, temper=1.0):
+    """[5 %, 50 %, 95 %] quantiles of the severity posterior p on the grid, tempered: p^(1/T)
+    renormalised (T = temper >= 1 widens it; `calibrate_severity`)."""
+    lp = np.log(np.maximum(np.asarray(p, dtype=float), 1e-300)) / max(float(temper), 1.0)
+    w = np.exp(lp - lp.max())
+    c = np.cumsum(w / w.sum())
+    return [float(grid[min(int(np.searchsorted(c, a)), c.size - 1)]) for a in (0.05, 0.5, 0.95)]
+
+
+SEVERITY_COVERAGE = 0.90          # the 90 % severity interval's target coverage
+SEVERITY_TEMPERS = (1, 1.5, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128)
+
+
+def calibrate_severity(library, severity_limits=None, coverage=SEVERITY_COVERAGE,
+                       tempers=SEVERITY_TEMPERS):
+    """The temperature T of the severity posterior per fault such that the tempered 90 % interval
+    holds the true severity of the library's runs of that fault in at least `coverage` of them,
+    each run scored against the library without its bogie unit (its own fault@location's
+    posterior over the severity grid, whatever the call), over every operating point. The
+    library's severity signatures are means of a few runs each, and the posterior, from many
+    correlated features, takes their noise for information: untempered, its interval is too
+    narrow for a unit it has not seen, the more so where the features stop growing with the
+    severity (the spalls beyond about 1 mm, MODEL.md 3.1). T = the smallest of `tempers` that
+    reaches the coverage (the largest if none does). Returns {fault: {"severity_temper",
+    "coverage", "coverage_untempered", "runs", "left_out_by"}}."""
+    L = library.labels
+    fault = L["fault"].astype(str)
+    by = "unit" if "unit" in L and len(set(L["unit"].astype(str))) >= 3 else "run"
+    runs = {}
+    for i in np.flatnonzero(fault != HEALTHY):
+        try:
+            post = posterior_left_out(library, i, by, severity_limits)
+        except ValueError:
+            continue
+        hv = post["hypotheses"].get(f"{fault[i]}@{L['location'][i]}")
+        if hv is not None:
+            runs.setdefault(fault[i], []).append((hv["grid"], hv["posterior"],
+                                                  float(L["severity"][i])))
+    out = {}
+    for name, rs in sorted(runs.items()):
+        cover = {}
+        for T in tempers:
+            cover[T] = sum(lo <= s <= hi for grid, p, s in rs
+                           for lo, _, hi in [severity_quantiles(grid, p, T)]) / len(rs)
+            if cover[T] >= coverage:
+                break
+        T = next((t for t in tempers if cover.get(t, 0.0) >= coverage), tempers[-1])
+        out[name] = {"severity_temper": float(T), "coverage": cover[T],
+                     "coverage_untempered": cover[tempers[0]], "runs": len(rs),
+                     "left_out_by": by}
     return out
 
 
