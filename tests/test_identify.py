@@ -392,7 +392,7 @@ def test_shipped_blind_test_shares_no_unit_or_seed_with_the_libraries():
 
     test_units, test_seeds = units_and_seeds("blind_test.toml")
     assert len(test_units) >= 6
-    for lib in ("library_50kmh.toml", "library_full.toml"):
+    for lib in ("library_50kmh.toml", "library_full.toml", "library_fleet32.toml"):
         lib_units, lib_seeds = units_and_seeds(lib)
         assert len(lib_units) >= 12, lib
         assert not lib_units & test_units, lib
