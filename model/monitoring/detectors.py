@@ -182,10 +182,18 @@ def envelope_level(x, fs, freqs, tol, band=None, comb_hz=()):
     """Mean log10 find_line level of the squared-envelope spectrum at the frequencies freqs
     (Hz; those within the spectrum and above 3 bins); band None = the kurtogram's; comb_hz: the
     modulating frequencies whose sideband comb is kept out of each line's background."""
-    from model.monitoring.signals import find_line, kurtogram, squared_envelope_spectrum
+    from model.monitoring.signals import kurtogram, squared_envelope_spectrum
     if band is None:
         band = kurtogram(x, fs).band
     f, S = squared_envelope_spectrum(x, fs, band)
+    return line_set_level(f, S, freqs, tol, comb_hz)
+
+
+def line_set_level(f, S, freqs, tol, comb_hz=()):
+    """Mean log10 find_line level of the spectrum (f, S) at the frequencies freqs (Hz; those
+    within the spectrum and above 3 bins), each line's background without the sideband comb of
+    comb_hz; NaN where no line has a finite level."""
+    from model.monitoring.signals import find_line
     df = f[1] - f[0]
     lv = [find_line(f, S, f0, tol, comb_hz=comb_hz)["level"] for f0 in freqs
           if 3 * df < f0 and f0 * (1 + 0.3) < f[-1]]

@@ -67,14 +67,12 @@ ENVELOPE_BANDS = ((500.0, 2000.0), (1500.0, 2040.0))
                                   # Hz: the squared envelope's bands: above the roughness bulk,
                                   # and above the housed box modes, where a spall's impacts stand
                                   # out most against the fleet (scenarios/IDENTIFY.md)
-ENVELOPE_BAND = ENVELOPE_BANDS[0]
 ENVELOPE_COMBS = {"outer": (("BPFO", "2xBPFO", "3xBPFO"), ()),
                   "inner": (("BPFI", "BPFI-shaft", "BPFI+shaft"), ("shaft",)),
                   "roller": (("2xBSF", "2xBSF-FTF", "2xBSF+FTF"), ("FTF",))}
                                   # each bearing fault's lines and its modulating rotations
                                   # (MODEL.md 3.1: an inner-race spall turns with the shaft, a
                                   # roller spall with the cage)
-ENVELOPE_LINES = tuple(ENVELOPE_COMBS)
 KURTOSIS_BANDS = ((1000.0, 2000.0),)
 LINE_TOL = 0.02                   # relative: 1-2 % roller slip
 ORDER_COUNT = 10
@@ -151,16 +149,22 @@ def channel_features(x, rate_hz, freqs):
 def _comb_levels(x, rate_hz, freqs):
     """Per bearing line set (ENVELOPE_COMBS) and envelope band (ENVELOPE_BANDS): 10 x the mean
     log10 find_line level of the squared-envelope spectrum at the set's lines, each line's
-    background without the set's own sideband comb (model.monitoring.detectors.envelope_level)."""
-    from model.monitoring.detectors import envelope_level
+    background without the set's own sideband comb (model.monitoring.detectors.line_set_level,
+    the baseline envelope detector's level); one envelope spectrum per band serves its sets."""
+    from model.monitoring.detectors import line_set_level
+    from model.monitoring.signals import squared_envelope_spectrum
     out = []
     for lo, hi in ENVELOPE_BANDS:
-        band = (lo, min(hi, 0.45 * rate_hz))
-        for name, (lines, mod) in ENVELOPE_COMBS.items():
+        try:
+            f, S = squared_envelope_spectrum(x, rate_hz, (lo, min(hi, 0.45 * rate_hz)))
+        except ValueError:
+            out += [float("nan")] * len(ENVELOPE_COMBS)
+            continue
+        for lines, mod in ENVELOPE_COMBS.values():
             fl = [freqs[n] for n in lines if n in freqs]
             cm = [freqs[m] for m in mod if m in freqs]
             try:
-                v = 10.0 * envelope_level(x, rate_hz, fl, LINE_TOL, band, cm)
+                v = 10.0 * line_set_level(f, S, fl, LINE_TOL, cm)
             except ValueError:
                 v = float("nan")
             out.append(v)
@@ -434,12 +438,11 @@ def calibrate_severity(library, severity_limits=None, coverage=SEVERITY_COVERAGE
     out = {}
     for name, rs in sorted(runs.items()):
         cover = {}
-        for T in tempers:
+        for T in tempers:          # stops at the first that reaches the coverage, else the last
             cover[T] = sum(lo <= s <= hi for grid, p, s in rs
                            for lo, _, hi in [severity_quantiles(grid, p, T)]) / len(rs)
             if cover[T] >= coverage:
                 break
-        T = next((t for t in tempers if cover.get(t, 0.0) >= coverage), tempers[-1])
         out[name] = {"severity_temper": float(T), "coverage": cover[T],
                      "coverage_untempered": cover[tempers[0]], "runs": len(rs),
                      "left_out_by": by}
