@@ -162,11 +162,11 @@ def load_library(folder):
 
 def library_calibration(folder, lib):
     """The prior weight of "none" per operating point (health.calibrate: healthy runs of units
-    left out called faulty at health.FALSE_ALARM), cached in LIB/calibration.json (computed on
-    first use when missing or made with other settings or features; a read-only library is
-    calibrated in memory). lib: as `load_library` returns it."""
+    left out called faulty at health.FALSE_ALARM) and, under "severity", the severity
+    posterior's temperature per fault (health.calibrate_severity), cached in
+    LIB/calibration.json (computed on first use when missing or made with other settings or
+    features; a read-only library is calibrated in memory). lib: as `load_library` returns it."""
     from model.monitoring import health
-    from model.monitoring.faults import FAULTS
     from scenarios.common.store import atomic_write
     path = Path(folder) / "calibration.json"
     settings = {"likelihood": health.LIKELIHOOD, "false_alarm": health.FALSE_ALARM,
@@ -178,7 +178,7 @@ def library_calibration(folder, lib):
             return cal["points"]
     except (OSError, ValueError):
         pass
-    limits = {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()}
+    limits = health.severity_limits()
     points = health.calibrate(lib, health.FALSE_ALARM, limits)
     points["severity"] = health.calibrate_severity(lib, limits)
     try:
@@ -288,16 +288,16 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
                          f"{', '.join(f'{a:g} km/h {b:g} t' for a, b in lib.operating_points())});"
                          " the features scale with speed and load: build a library there")
     x, n_win = window_features(rec, meta, expected_frequencies(p, v), warnings)
-    cal = library_calibration(library, lib).get(f"{v0:g}@{m0:g}", {})
+    points = library_calibration(library, lib)
+    cal = points.get(f"{v0:g}@{m0:g}", {})
     prior = dict(prior or {})
     calibrated = health.HEALTHY not in prior and "none_log_weight" in cal
     if calibrated:
         prior[health.HEALTHY] = math.exp(cal["none_log_weight"])
     try:
-        post = health.posterior(x, lib, v, load_t, prior,
-                                {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()},
+        post = health.posterior(x, lib, v, load_t, prior, health.severity_limits(),
                                 {f: c["severity_temper"] for f, c in
-                                 library_calibration(library, lib).get("severity", {}).items()})
+                                 points.get("severity", {}).items()})
     except ValueError as err:
         raise UsageError(f"--library {library}: {err}") from None
     v0, m0 = post["operating_point"]["library_speed_kmh"], post["operating_point"]["library_load_t"]

@@ -80,7 +80,6 @@ def main(argv=None):
     ap = build_parser()
     a = ap.parse_args(argv)
     from model.monitoring import health
-    from model.monitoring.faults import FAULTS
     from scenarios.identify import load_library
     try:
         lib, _ = load_library(a.library)
@@ -89,7 +88,7 @@ def main(argv=None):
     if "unit" not in lib.labels or len(set(lib.labels["unit"].astype(str))) < 3:
         ap.error(f"--library {a.library}: needs bogie units (at least 3) to leave one out")
     health.LIKELIHOOD = a.likelihood
-    rows = leave_one_unit_out(lib, {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()})
+    rows = leave_one_unit_out(lib, health.severity_limits())
     import pandas as pd
     out = Path(a.out)
     out.mkdir(parents=True, exist_ok=True)

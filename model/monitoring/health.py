@@ -397,6 +397,13 @@ def posterior(x, library, speed_kmh, load_t, prior=None, severity_limits=None,
     return out
 
 
+def severity_limits() -> dict:
+    """{fault name: (lowest, highest allowed severity)} of the fault registry
+    (model.monitoring.faults.FAULTS), the bounds the severity grids stay within."""
+    from model.monitoring.faults import FAULTS
+    return {n: (ft.lo, ft.hi) for n, ft in FAULTS.items()}
+
+
 def severity_quantiles(grid, p, temper=1.0):
     """[5 %, 50 %, 95 %] quantiles of the severity posterior p on the grid, tempered: p^(1/T)
     renormalised (T = temper >= 1 widens it; `calibrate_severity`)."""
