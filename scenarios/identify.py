@@ -370,8 +370,11 @@ def window_features(rec, meta, freqs, warnings):
         return health.features(sig, fs, freqs), 1
     n = sig.shape[1] // L
     X = np.array([health.features(sig[:, i * L:(i + 1) * L], fs, freqs) for i in range(n)])
-    with np.errstate(all="ignore"):
-        return (np.nanmean(X, axis=0) if n > 1 else X[0]), n
+    if n == 1:
+        return X[0], 1
+    count = np.isfinite(X).sum(axis=0)   # a feature NaN in every window stays NaN, silently
+    mean = np.where(count > 0, np.nansum(X, axis=0) / np.maximum(count, 1), np.nan)
+    return mean, n
 
 
 def _clean(o):

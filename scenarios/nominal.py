@@ -109,15 +109,18 @@ def run(speed=50.0, load=10.0, duration=10.0, params=None, out="results/nominal"
         helper.submit("warm")   # Matplotlib imported while this process builds its model
         lap("start_helper")
     try:
-        return _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver, rtol,
-                    start, perturbation, force, helper, lap, timing)
+        return _run(p, helper, lap, timing, speed=speed, load=load, duration=duration, out=out,
+                    rig=rig, atol=atol, f_out=f_out, quiet=quiet, solver=solver, rtol=rtol,
+                    start=start, perturbation=perturbation, force=force)
     finally:
         if helper is not None:
             helper.close()
 
 
-def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver, rtol, start,
-         perturbation, force, helper, lap, timing):
+def _run(p, helper, lap, timing, *, speed, load, duration, out, rig, atol, f_out, quiet, solver,
+         rtol, start, perturbation, force):
+    """`run` on the parameters p read (helper: the picture helper or None; lap, timing: the
+    phase clock and its record)."""
     from model.bogie import BogieModel, STATE_NAMES, NDOF, DEFAULT_PERTURBATION
     from model import postprocess as pp
     from model.statics import ode2_rhs
@@ -250,7 +253,7 @@ def _run(p, speed, load, duration, params, out, rig, atol, f_out, quiet, solver,
     files.append("solution.txt")
     snap = helper.result(snapshot_job) if helper is not None else None
     if snap is not None and not np.array_equal(snap[0], q_static):
-        helper._note("its static equilibrium differs from this process's")
+        helper.note("its static equilibrium differs from this process's")
         snap = None
     try:
         if snap is not None:

@@ -377,6 +377,22 @@ def test_recording_windows_match_the_library_records():
     assert n == 1 and "shorter than the library's records" in warn[0]
 
 
+def test_recording_windows_keep_an_undefined_feature_undefined(monkeypatch):
+    """A feature undefined (NaN) in every window stays NaN, without a numpy warning; one
+    defined in some windows is their mean."""
+    import warnings
+    from scenarios.identify import window_features
+    from model.monitoring.recordings import Recording
+    calls = iter([np.array([np.nan, 1.0, np.nan]), np.array([np.nan, 3.0, 5.0])])
+    monkeypatch.setattr(health, "features", lambda *a: next(calls))
+    x = np.zeros((4, 1000))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        f, n = window_features(Recording(x, 1000.0, "s"), {"skip_s": 0.0, "record_s": 0.5},
+                               {}, [])
+    assert n == 2 and np.isnan(f[0]) and f[1] == 2.0 and f[2] == 5.0
+
+
 def test_shipped_blind_test_shares_no_unit_or_seed_with_the_libraries():
     """The blind test's recordings (scenarios/designs/blind_test.toml) come from bogie units and
     seeds that no shipped library design contains; every case of the libraries and the test is a

@@ -144,7 +144,7 @@ class PictureHelper:
                     got, ok, value = self._answers.recv()
                     if not ok:   # this job failed in the helper; the others may still work
                         self._replies[got] = None
-                        self._note(f"a job failed in it ({value})")
+                        self.note(f"a job failed in it ({value})")
                     else:
                         self._replies[got] = value
                 elif not self.proc.is_alive():
@@ -181,9 +181,10 @@ class PictureHelper:
     def _fail(self, why):
         if not self.failed:
             self.failed = why
-            self._note(why)
+            self.note(why)
 
-    def _note(self, why):
+    def note(self, why):
+        """Say once on stderr why the helper is not used (this process draws instead)."""
         if not getattr(self, "_said", False):
             self._said = True
             why = " ".join(str(why).split())
