@@ -224,6 +224,41 @@ def test_speed_from_orders_known_speed(v):
     assert info["precision_kmh"] < 0.1
 
 
+@pytest.mark.parametrize("v", [40.0, 80.0])
+def test_subharmonic_gain_sees_a_comb_at_twice_the_speed(v):
+    """The rig's order lines at V (wheel orders 7-59, roller orders 3-24: 75 lines, 37 of them
+    odd harmonics): the combs at 2 V explain only the even ones, and those at V the rest too, so
+    the gain seen from 2 V is the odd lines' share, 37/75; seen from V itself it is near 0."""
+    from model.monitoring.operating_point import spectral_peaks, subharmonic_gain
+    x, _, _ = _rig_signal(v, seed=11, duration=2.0, noise=0.05)
+    fp, _, df = spectral_peaks(x, FS)
+    assert subharmonic_gain(2 * v, fp, df, R_WHEEL, R_ROLLER) == pytest.approx(37 / 75, abs=0.08)
+    assert subharmonic_gain(v, fp, df, R_WHEEL, R_ROLLER) < 0.1
+
+
+@pytest.mark.parametrize("v", [40.0, 80.0])
+def test_estimate_speed_with_weak_odd_orders_right_or_refused(v):
+    """Order lines whose odd harmonics are 20 dB weaker than the even ones (still above the
+    peak threshold): a comb at 2 V fits the strong lines; the estimate is V or a refusal, never
+    2 V."""
+    from model.monitoring.operating_point import estimate_speed
+    from model.monitoring.recordings import Recording
+    rng = np.random.default_rng(5)
+    t = np.arange(int(2.0 * FS)) / FS
+    x = 0.02 * rng.standard_normal((4, t.size))
+    for r, ks in ((R_WHEEL, range(7, 60)), (R_ROLLER, range(3, 25))):
+        f0 = v / 3.6 / (2 * math.pi * r)
+        for k in ks:
+            x += (1.0 if k % 2 == 0 else 0.1) * np.sin(2 * math.pi * k * f0 * t
+                                                       + rng.uniform(0, 2 * math.pi, (4, 1)))
+    try:
+        op = estimate_speed(Recording(x, FS, "synthetic"), R_WHEEL, R_ROLLER)
+    except ValueError as err:
+        assert "do not fix the speed" in str(err)
+    else:
+        assert abs(op["speed_kmh"] - v) < 0.1
+
+
 def test_speed_from_tach():
     from model.monitoring.operating_point import speed_from_tach
     for v in (40.0, 80.0):

@@ -24,8 +24,10 @@ every other line empty, one at 2 V misses half the lines, and only the true V pl
   matches within WHEEL_REL_TOL). precision_kmh: half a bin over the root sum of squares of the
   matched harmonics' rates per unit speed (a few 0.01 km/h for a 1 s record).
   `estimate_speed` uses the tach if there is one, else the orders, and refuses an orders
-  estimate whose combs explain less than MIN_EXPLAINED of the peaks or hold fewer than
-  MIN_ROLLER_LINES / MIN_WHEEL_LINES lines.
+  estimate whose combs explain less than MIN_EXPLAINED of the peaks, hold fewer than
+  MIN_ROLLER_LINES / MIN_WHEEL_LINES lines, or leave MAX_SUBHARMONIC_GAIN of the peaks that the
+  combs at a half or a third of the speed explain (a comb at twice the true speed holds every
+  other line of the true one: the pick is then a multiple of the speed).
 """
 from __future__ import annotations
 
@@ -110,6 +112,26 @@ def _comb_scores(k, v_kmh, fp, wp, df, pen, rel=0.0):
     return (m * wp[None, :]).sum(axis=1) - pen * np.maximum(span - cnt, 0)
 
 
+def explained_near(v_kmh, fp, df, r_wheel, r_roller):
+    """The largest fraction of the peaks fp (Hz; bin width df) that the roller and wheel combs
+    explain together at a speed within +-SUBHARMONIC_SPAN of v_kmh."""
+    kr, kw = 1 / (3.6 * 2 * math.pi * r_roller), 1 / (3.6 * 2 * math.pi * r_wheel)
+    return max(float((_matched(w * kr, fp, df)[1]
+                      | _matched(w * kw, fp, df, WHEEL_REL_TOL)[1]).sum()) / fp.size
+               for w in v_kmh * np.exp(np.linspace(-SUBHARMONIC_SPAN, SUBHARMONIC_SPAN, 81)))
+
+
+def subharmonic_gain(v_kmh, fp, df, r_wheel, r_roller, v_min=V_RANGE_KMH[0]):
+    """How much more of the peaks the combs at v/2 or v/3 explain than those at v (each at its
+    best within SUBHARMONIC_SPAN; sub-multiples below v_min not tried). At twice the true speed
+    the combs hold only the even harmonics and the true speed's combs explain the odd ones too:
+    the gain is the share of the peaks on odd harmonics, about a half; at the true speed only
+    chance coincidences with the half-order lines add."""
+    at_v = explained_near(v_kmh, fp, df, r_wheel, r_roller)
+    return max(explained_near(v_kmh / k, fp, df, r_wheel, r_roller) - at_v
+               if v_kmh / k >= v_min else 0.0 for k in (2, 3))
+
+
 def speed_from_orders(signals, rate_hz, r_wheel, r_roller, v_range=V_RANGE_KMH):
     """(speed km/h, info) from the roller and wheel order lines of the channels; None if the
     spectrum has fewer than MIN_PEAKS peaks. Score of a speed: the smaller of the roller comb's
@@ -118,7 +140,10 @@ def speed_from_orders(signals, rate_hz, r_wheel, r_roller, v_range=V_RANGE_KMH):
     other). The speed is the rollers' surface speed (their comb's least squares); the wheel comb
     matches within WHEEL_REL_TOL, its effective rolling radius differing from r_wheel by the
     lateral position and the creepage. info: peaks, roller_lines, wheel_lines (matched),
-    precision_kmh, wheel_radius_ratio (effective rolling radius / r_wheel)."""
+    precision_kmh, wheel_radius_ratio (effective rolling radius / r_wheel), subharmonic_gain
+    (how much more of the peaks the combs at V/2 or V/3 explain than those at V, each at its
+    best within +-SUBHARMONIC_SPAN: a comb at a multiple of the true speed holds only every
+    second or third line, and the true speed's comb explains the peaks it leaves)."""
     fp, wp, df = spectral_peaks(signals, rate_hz)
     o = np.argsort(fp)
     fp, wp = fp[o], wp[o]
@@ -145,6 +170,7 @@ def speed_from_orders(signals, rate_hz, r_wheel, r_roller, v_range=V_RANGE_KMH):
         v = float(np.sum(a * fp[m]) / np.sum(a * a))
         prec = df / (2 * math.sqrt(np.sum(a * a)))
     nw, mw = _matched(v * kw, fp, df, WHEEL_REL_TOL)
+    gain = subharmonic_gain(v, fp, df, r_wheel, r_roller, v_range[0])
     rho = 1.0
     if mw.sum() >= 2:
         a = nw[mw] * kw * v
@@ -152,20 +178,24 @@ def speed_from_orders(signals, rate_hz, r_wheel, r_roller, v_range=V_RANGE_KMH):
     return float(v), {"peaks": int(fp.size), "roller_lines": int(m.sum()),
                       "wheel_lines": int(mw.sum()),
                       "explained_fraction": float((m | mw).sum() / fp.size),
+                      "subharmonic_gain": float(gain),
                       "precision_kmh": float(prec), "wheel_radius_ratio": float(1.0 / rho)}
 
 
 # a speed from the orders is used only if its two combs explain at least MIN_EXPLAINED of the
-# spectral peaks, with at least MIN_ROLLER_LINES and MIN_WHEEL_LINES lines on each. Measured on 26
-# twin runs of 1 s at 10 t, roller-bearing law (40, 50 and 80 km/h; healthy, outer-race spalls of
-# 1-2 mm, inner-race 1 mm, weak springs, loose boxes; peaks below PEAK_FMAX_HZ): the 24 right
-# speeds (within 0.04 km/h) explain 0.75-1.0 of the peaks with 7-30 roller and 39-58 wheel lines;
-# the two wrong ones (a 40 km/h outer-race spall at 80 km/h, a 40 km/h inner-race spall at 119.6
-# km/h) explain 0.40 and 0.13, which these bounds refuse. With the peaks up to 2 kHz the spalls'
-# impact comb at the box resonances took the score at wrong speeds at 50 km/h too.
-MIN_EXPLAINED = 0.6
+# spectral peaks, with at least MIN_ROLLER_LINES and MIN_WHEEL_LINES lines on each, and the combs
+# at a half or a third of it do not explain MAX_SUBHARMONIC_GAIN more of the peaks (then the pick
+# is a multiple of the true speed, or ambiguous). Chosen on the 480 runs of the full library with
+# the doubled healthy fleet (scenarios/designs/library_fleet32.toml: 40 and 80 km/h, 10 t,
+# roller-bearing law, the record after its first 0.2 s, every fault of the library); the blind
+# test's 192 recordings of six other units were held out (scenarios/IDENTIFY.md, "The speed from
+# the orders"). With the peaks up to 2 kHz the spalls' impact comb at the box resonances took the
+# score at wrong speeds, hence PEAK_FMAX_HZ.
+MIN_EXPLAINED = 0.4
 MIN_ROLLER_LINES = 5
 MIN_WHEEL_LINES = 15
+MAX_SUBHARMONIC_GAIN = 0.15
+SUBHARMONIC_SPAN = 0.002   # relative search about V / k for its comb's best fit
 
 
 def estimate_speed(recording, r_wheel, r_roller):
@@ -191,6 +221,11 @@ def estimate_speed(recording, r_wheel, r_roller):
                          f"lines and explain {info['explained_fraction']:.0%} of the "
                          f"{info['peaks']} spectral peaks (needed: {MIN_ROLLER_LINES}, "
                          f"{MIN_WHEEL_LINES} and {MIN_EXPLAINED:.0%})")
+    if info["subharmonic_gain"] >= MAX_SUBHARMONIC_GAIN:
+        raise ValueError(f"the orders do not fix the speed: the combs at a half or a third of "
+                         f"the best, {v:.1f} km/h, explain {info['subharmonic_gain']:.0%} more of "
+                         f"the {info['peaks']} spectral peaks (a multiple of the true speed, or "
+                         f"ambiguous; allowed below {MAX_SUBHARMONIC_GAIN:.0%})")
     return {"speed_kmh": float(v), "method": "orders",
             "detail": f"{info['roller_lines']} roller and {info['wheel_lines']} wheel order "
                       f"lines (r_roller {r_roller:g} m, r_wheel {r_wheel:g} m), precision "
