@@ -66,6 +66,11 @@ from scenarios.common.cli import UsageError
 MIN_REVOLUTIONS = 3.0      # wheel turns a recording must hold (the shaft-rate sidebands, orders)
 SPEED_WARN = 0.05          # relative distance to the library's operating point that is warned
 POINT_REFUSE = 0.10        # relative distance in speed or load beyond which no estimate is given
+# integer samples whose quantisation noise comes within this of a channel's power in a feature
+# band (dB) are warned: in 16-bit WAV files at a 5 V full scale (0.14 m/s^2 steps at 10.2 mV/g)
+# of blind twin recordings it is -13 to +2 dB in the 10-20 Hz band, and turned a healthy
+# recording into a weak spring (IDENTIFY.md)
+QUANTISATION_WARN_DB = -15.0
 CORNER_FAULTS = ("weak_spring", "lenoir_lost", "lenoir_seized", "loose_box", "clearance")
 
 
@@ -240,7 +245,8 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
     from model.parameters import load_parameters
     from model.monitoring import health
     from model.monitoring.operating_point import estimate_speed
-    from model.monitoring.recordings import RecordingError, read_recording
+    from model.monitoring.recordings import (CHANNELS as CHANNEL_NAMES, RecordingError,
+                                             quantisation_ratio, read_recording)
     lib, meta = load_library(library)
     pfile = params or Path(library) / "params.toml"
     if not Path(pfile).is_file():
@@ -262,6 +268,12 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
         warnings.append(f"the recording was sampled at {rec.original_rate_hz:g} Hz: its content "
                         f"ends at {rec.original_rate_hz / 2:g} Hz, below the library's feature "
                         f"bands (up to {top:g} Hz), so its band and envelope features read low")
+    for box, (r, band) in zip(CHANNEL_NAMES, quantisation_ratio(rec, health.BANDS) or []):
+        if r > QUANTISATION_WARN_DB:
+            warnings.append(f"{box}: the integer samples' quantisation noise is {r:+.0f} dB "
+                            f"against the signal in its {band[0]:g}-{band[1]:g} Hz band (the "
+                            "step of the file's full scale): its band levels there read high; "
+                            "record with more bits or a full scale nearer the signal")
     sig32 = np.asarray(rec.signals, dtype=np.float32)
     sha = hashlib.sha256(sig32.tobytes()).hexdigest()
     if "signal_sha256" in lib.labels and sha in set(lib.labels["signal_sha256"].astype(str)):

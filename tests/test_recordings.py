@@ -309,6 +309,24 @@ def test_estimate_speed_right_or_refused_with_a_bearing_comb(v):
     assert op["method"] == "tach" and op["speed_kmh"] == pytest.approx(v, rel=2e-3)
 
 
+def test_quantisation_noise_of_integer_samples(tmp_path):
+    """16-bit WAV of white noise 100 steps RMS: the quantisation noise (q^2 / 12, white) is
+    1 / (12 x 100^2) of the signal in every band, -50.8 dB; float samples have none."""
+    from scipy.io import wavfile
+    from model.monitoring.recordings import quantisation_ratio
+    rng = np.random.default_rng(2)
+    pcm = np.round(100.0 * rng.standard_normal((40 * N, 4))).astype(np.int16)
+    wavfile.write(tmp_path / "q.wav", int(FS), pcm)
+    m = _write_map(tmp_path, _map_all(extra="full_scale = 3.0", names="0123"))
+    rec = read_recording(tmp_path / "q.wav", channel_map=m)
+    np.testing.assert_allclose(rec.quantisation_step, 3.0 / 2 ** 15)
+    bands = [(20.0, 40.0), (160.0, 320.0), (1000.0, 1400.0)]
+    for r, band in quantisation_ratio(rec, bands):
+        assert r == pytest.approx(10 * math.log10(1 / (12 * 100.0 ** 2)), abs=1.0)
+    wavfile.write(tmp_path / "f.wav", int(FS), pcm.astype(np.float32) / 2 ** 15)
+    assert quantisation_ratio(read_recording(tmp_path / "f.wav", channel_map=m), bands) is None
+
+
 def test_shipped_example_map(tmp_path):
     """scenarios/channel_map_example.toml loads and scales as it says: mV at 10.2 mV/g, ab2R
     upside down, the tach from AI4."""

@@ -80,7 +80,8 @@ class RecordingError(ValueError):
 class Recording:
     """Four axle-box channels (CHANNELS order, m/s^2, float64 array 4 x n) at rate_hz; the tach
     pulse (or None) at tach_rate_hz; source: the file (and case); notes: what was done to it
-    (unit conversion, resampling)."""
+    (unit conversion, resampling); quantisation_step: per channel, the step (m/s^2) of integer
+    (PCM) samples, None for samples stored as floating point."""
     signals: np.ndarray
     rate_hz: float
     source: str
@@ -88,6 +89,7 @@ class Recording:
     tach_rate_hz: float | None = None
     original_rate_hz: float | None = None
     notes: list = field(default_factory=list)
+    quantisation_step: np.ndarray | None = None
 
     @property
     def duration_s(self):
@@ -403,8 +405,13 @@ def read_recording(path, case=None, channel_map=None, rate_hz=None):
                                  f"{m['file']})")
         if not np.all(np.isfinite(tach)):
             raise RecordingError(f"{src}: the tach channel {tach_name!r} has NaN samples")
+    step = None
+    if raw.pcm:   # the digital step, in m/s^2: full scale / 2^(bits - 1) times each channel's scale
+        bits = 8 * np.dtype(raw.units["__wav__"]).itemsize
+        step = np.array([abs(m["channels"][b]["scale"] * (m["channels"][b]["full_scale"] or 1.0))
+                         for b in CHANNELS]) / 2.0 ** (bits - 1)
     rec = Recording(sig, float(raw.rate_hz), src, tach, float(raw.rate_hz) if tach is not None
-                    else None, float(raw.rate_hz), notes)
+                    else None, float(raw.rate_hz), notes, step)
     if rate_hz is not None and abs(rate_hz - raw.rate_hz) > 1e-9 * rate_hz:
         rec = resample(rec, rate_hz)
     return rec
@@ -462,4 +469,30 @@ def resample(rec: Recording, rate_hz):
     notes = rec.notes + [f"resampled {rec.rate_hz:g} -> {rate_hz:g} Hz (resample_poly "
                          f"{fr.numerator}/{fr.denominator})"]
     return Recording(y, float(rate_hz), rec.source, rec.tach, rec.tach_rate_hz,
-                     rec.original_rate_hz, notes)
+                     rec.original_rate_hz, notes, rec.quantisation_step)
+
+
+def quantisation_ratio(rec: Recording, bands):
+    """Per channel (CHANNELS order), the largest ratio, in dB, of the quantisation noise's
+    power to the recording's power over the bands [(lo, hi) Hz, ...], and that band; None for
+    floating-point samples. The noise of a step q is white, q^2 / 12 in all over 0 ... f_s / 2
+    (the rate the samples were stored at); the recording's band power from its Welch spectrum."""
+    if rec.quantisation_step is None:
+        return None
+    from scipy.signal import welch
+    fs0 = rec.original_rate_hz or rec.rate_hz
+    f, P = welch(rec.signals, fs=rec.rate_hz, nperseg=min(rec.signals.shape[1], 4096), axis=1)
+    df = f[1] - f[0]
+    out = []
+    for q, p in zip(rec.quantisation_step, P):
+        worst = (-math.inf, None)
+        for lo, hi in bands:
+            sel = (f >= lo) & (f < hi)
+            if not sel.any() or hi > fs0 / 2:
+                continue
+            noise = q * q / 12.0 * (hi - lo) / (fs0 / 2.0)
+            r = 10.0 * math.log10(noise / max(float(p[sel].sum() * df), 1e-300))
+            if r > worst[0]:
+                worst = (r, (lo, hi))
+        out.append(worst)
+    return out
