@@ -102,6 +102,7 @@ def write_library_table(out, params_file, progress=False):
     rows = []
     with xr.open_dataset(out / "dataset.nc", engine="h5netcdf") as ds:
         rate = float(ds.attrs["sample_rate_hz"])
+        attrs = dict(ds.attrs)
         acc = ds["acceleration"]
         n = acc.sizes["time"]
         skip = int(round(health.SKIP_S * rate)) if n > 4 * health.SKIP_S * rate else 0
@@ -119,6 +120,8 @@ def write_library_table(out, params_file, progress=False):
     table = pd.DataFrame(rows)
     atomic_write(out / "features.csv", table.to_csv(index=False))
     atomic_write(out / "params.toml", Path(params_file).read_bytes())
+    if "bench_toml" in attrs:       # the units' [variability], for the model update
+        atomic_write(out / "bench.toml", attrs["bench_toml"])
     meta = {"created_by": "python -m scenarios.identify --build-library",
             "sample_rate_hz": rate, "features": health.feature_names(),
             "skip_s": skip / rate, "record_s": (n - skip) / rate,
@@ -209,9 +212,11 @@ def load_prior(path):
 
 
 def corner_parameters(fault, location, severity, interval, params):
-    """The corner parameters (model.monitoring.faults.expand) at the estimated severity and at the ends
-    of its interval: {key: {"value", "interval_90", "unit", "nominal", "how"}}; {} for other
-    faults. Not a separate model update: the corner values the posterior's severities imply."""
+    """The severity map: the corner parameters (model.monitoring.faults.expand) at the estimated
+    severity and at the ends of its interval, {key: {"value", "interval_90", "unit", "nominal",
+    "how"}}; {} for other faults. The nominal set's values the severities imply (the unit's own
+    scatter ignored); for the suspension faults `identify` replaces k_pz and c_eq by the model
+    update (`updated_parameters`) and keeps these under "from_severity"."""
     if fault not in CORNER_FAULTS:
         return {}
     from model.monitoring.faults import expand, make_fault
@@ -228,8 +233,113 @@ def corner_parameters(fault, location, severity, interval, params):
                 else "m" if k == "radial_clearance" else "-")
         out[k] = {"value": float(v), "interval_90": [a, b], "unit": unit,
                   "nominal": float(nominal) if isinstance(nominal, (int, float)) else None,
-                  "how": "from the severity posterior through the fault's parameter map "
-                         "(model.monitoring.faults)"}
+                  "how": "severity map: the severity posterior through the fault's parameter "
+                         "map (model.monitoring.faults), the nominal set's values"}
+    return out
+
+
+def severity_map(fault, location, severity, interval, params):
+    """{k_pz, c_eq: (value, [lo, hi])} the severity map gives at the corner: the fault's values
+    (`corner_parameters`), the nominal set's where the fault does not set one."""
+    m = corner_parameters(fault, location, severity, interval, params)
+    out = {}
+    for k in ("k_pz", "c_eq"):
+        nom = float(getattr(params, k))
+        out[k] = (m[k]["value"], m[k]["interval_90"]) if k in m else (nom, [nom, nom])
+    return out
+
+
+_UPDATING = {}
+
+
+def library_bench_text(folder):
+    """The bench file the library's runs were made with (its [variability] draws the units):
+    LIB/bench.toml, else the dataset.nc attribute bench_toml; None if neither is there."""
+    folder = Path(folder)
+    if (folder / "bench.toml").is_file():
+        return (folder / "bench.toml").read_text()
+    try:
+        import xarray as xr
+        with xr.open_dataset(folder / "dataset.nc", engine="h5netcdf") as ds:
+            return ds.attrs.get("bench_toml")
+    except (OSError, ValueError, ImportError):
+        return None
+
+
+def library_updating(folder, lib):
+    """{"values": {corner: runs x 2 true (k_pz, c_eq)}, "params", "calibration"} of a library for
+    the model update (model.monitoring.updating): the corner values of its runs from the unit
+    draws and the faults, and the temperatures per corner and fault calibrated by leaving one
+    unit out (cached in LIB/updating.json, recomputed when the features or the settings
+    change; kept in memory for the process). UpdateError (a ValueError) when the library cannot
+    support an update (no params.toml, no bench for a library of units, ...)."""
+    from model.monitoring import updating
+    from model.parameters import load_parameters
+    from scenarios.common.store import atomic_write
+    folder = Path(folder)
+    pfile = folder / "params.toml"
+    if not pfile.is_file():
+        raise updating.UpdateError(f"the library {folder} has no params.toml")
+    bench = library_bench_text(folder)
+    if bench is None and "unit" in lib.labels:
+        raise updating.UpdateError(f"the library {folder} has bogie units but neither "
+                                   "bench.toml nor a dataset.nc with the bench_toml attribute: "
+                                   "the units' draws cannot be reproduced")
+    psha = hashlib.sha256(pfile.read_bytes()).hexdigest()
+    settings = {"features_sha256": lib.meta.get("features_sha256"), "params_sha256": psha,
+                "bench_sha256": hashlib.sha256((bench or "").encode()).hexdigest(),
+                "order": updating.ORDER, "c_floor": updating.C_FLOOR,
+                "prior_z": updating.PRIOR_Z, "coverage": updating.COVERAGE,
+                "tempers": list(updating.TEMPERS)}
+    key = (str(folder.resolve()), json.dumps(settings, sort_keys=True))
+    if key in _UPDATING:
+        return _UPDATING[key]
+    params = load_parameters(pfile)
+    values = updating.run_corner_values(lib.labels, params, bench, psha)
+    path = folder / "updating.json"
+    cal = None
+    try:
+        got = json.loads(path.read_text())
+        if got.get("settings") == settings:
+            cal = got["calibration"]
+    except (OSError, ValueError):
+        pass
+    if cal is None:
+        cal = updating.calibrate(lib.X, lib.labels, values, params)
+        try:
+            atomic_write(path, json.dumps({"settings": settings, "calibration": cal}, indent=1))
+        except OSError:
+            pass
+    _UPDATING[key] = {"values": values, "params": params, "calibration": cal}
+    return _UPDATING[key]
+
+
+def updated_parameters(fault, location, severity, interval, x, lib, library, point, params,
+                       warnings):
+    """The corner parameters of health.json: for the suspension faults (weak_spring,
+    lenoir_lost, lenoir_seized) k_pz and c_eq by the model update at the called corner
+    (model.monitoring.updating.estimate, with the severity map's values under
+    "from_severity"), the fault's other corner values from the severity map
+    (`corner_parameters`); for the other corner faults the severity map alone. A library that
+    cannot support the update gives the severity map and a warning."""
+    from model.monitoring import updating
+    out = corner_parameters(fault, location, severity, interval, params)
+    if fault not in updating.SUSPENSION:
+        return out
+    smap = severity_map(fault, location, severity, interval, params)
+    try:
+        u = library_updating(library, lib)
+        theta = updating.to_theta(*u["values"][location].T, u["params"])
+        sur = updating.fit_surrogate(lib.X, lib.labels, theta, location, point)
+        T = updating.temper_for(u["calibration"], location, fault)
+        est = updating.estimate(sur, x, u["params"], T)
+    except (updating.UpdateError, np.linalg.LinAlgError, KeyError) as err:
+        warnings.append(f"k_pz and c_eq at {location}: no model update ({err}); the values are "
+                        "the severity map's (the nominal set's values at the severity)")
+        return out
+    for k in updating.PARAMETERS:
+        v, iv = smap[k]
+        out[k] = {**est[k], "from_severity": {"value": v, "interval_90": iv}}
     return out
 
 
@@ -323,8 +433,9 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
     res = {"fault": fault, "location": post["location"], "severity": post["severity"],
            "severity_unit": unit, "severity_interval": post["severity_interval"],
            "probabilities": dict(sorted(post["probabilities"].items(), key=lambda kv: -kv[1])),
-           "parameters": corner_parameters(fault, post["location"], post["severity"],
-                                           post["severity_interval"], p),
+           "parameters": updated_parameters(fault, post["location"], post["severity"],
+                                            post["severity_interval"], x, lib, library,
+                                            (v0, m0), p, warnings),
            "operating_point": {**op, "load_t": float(load_t), "library_speed_kmh": v0,
                                "library_load_t": m0, "wheel_revolutions": revs},
            "warnings": warnings,
@@ -429,14 +540,17 @@ def score_dataset(dataset, library, progress=True):
                          "built from")
     rows = []
     ok = idx[idx["status"] == "ok"]
+    truth_k, truth_note = _dataset_corner_values(dataset, ok)
     for n, (_, r) in enumerate(ok.iterrows()):
         try:
             res, _ = identify(dataset / "dataset.nc", library, float(r["load_t"]), None,
                               int(r["case"]))
             got = (res["fault"], res["location"], res["severity_interval"],
                    res["operating_point"]["speed_kmh"], "")
+            pars = res["parameters"]
         except UsageError as err:
             got = ("refused", "-", [None, None], None, cli.one_line(err))
+            pars = {}
         truth = (str(r["fault"]), str(r["location"]))
         iv = got[2]
         rows.append({"case": int(r["case"]), "fault": truth[0], "location": truth[1],
@@ -447,6 +561,7 @@ def score_dataset(dataset, library, progress=True):
                               (truth[0], truth[1] if truth[0] != "none" else "-"),
                      "covered": (truth[0] != "none" and got[0] == truth[0]
                                  and iv[0] is not None and iv[0] <= float(r["severity"]) <= iv[1])})
+        rows[-1]["parameters"] = _score_parameters(pars, truth_k.get(int(r["case"])))
         if progress:
             say(f"identify: scored {n + 1}/{len(ok)}: case {int(r['case'])} {truth[0]} "
                 f"{truth[1]} -> {got[0]} {got[1]}")
@@ -472,7 +587,83 @@ def score_dataset(dataset, library, progress=True):
                "cells": sorted(cells.values(), key=lambda c: (c["fault"], c["speed_kmh"],
                                                              c["severity"]))}
     summary["groups"] = score_groups(rows)
+    summary["parameters"] = score_parameters(rows)
+    if truth_note:
+        summary["parameters_note"] = truth_note
     return {"cases": rows, "summary": summary}
+
+
+def _dataset_corner_values(dataset, ok):
+    """({case: {k_pz, c_eq: true value at the case's fault corner}} of the dataset's
+    suspension-fault cases (model.monitoring.updating.run_corner_values with the dataset's own
+    bench and parameter file, the dataset.nc attributes bench_toml and params_toml), a note if
+    they cannot be had)."""
+    from model.monitoring import updating
+    sel = ok[ok["fault"].astype(str).isin(updating.SUSPENSION)]
+    if sel.empty:
+        return {}, ""
+    try:
+        import xarray as xr
+        from scenarios.common.dataset_case import _from_text
+        with xr.open_dataset(Path(dataset) / "dataset.nc", engine="h5netcdf") as ds:
+            bench, ptext = ds.attrs.get("bench_toml"), ds.attrs["params_toml"]
+        psha = hashlib.sha256(ptext.encode()).hexdigest()
+        params = _from_text("params", ptext, psha)
+        labels = {c: sel[c].to_numpy() for c in ("fault", "severity", "location", "unit")
+                  if c in sel.columns}
+        vals = updating.run_corner_values(labels, params, bench, psha)
+    except (OSError, KeyError, ValueError, ImportError) as err:
+        return {}, f"the true corner values could not be drawn: {err}"
+    out = {}
+    for j, (c, loc) in enumerate(zip(sel["case"].astype(int), sel["location"].astype(str))):
+        out[int(c)] = dict(zip(updating.PARAMETERS, (float(v) for v in vals[loc][j])))
+    return out, ""
+
+
+def _score_parameters(pars, truth):
+    """{k_pz, c_eq: {true, value, interval_90, covered, rel_error, map_value, map_interval_90,
+    map_covered, map_rel_error}} of one scored recording (None without a truth or an update)."""
+    from model.monitoring.updating import ERROR_FLOOR
+    if not truth or not all(k in pars and "from_severity" in pars[k] for k in truth):
+        return None
+    out = {}
+    for k, t in truth.items():
+        d = pars[k]
+        den = max(t, ERROR_FLOOR * d["nominal"]) if k == "c_eq" else t
+        fs = d["from_severity"]
+        out[k] = {"true": t, "value": d["value"], "interval_90": d["interval_90"],
+                  "covered": d["interval_90"][0] <= t <= d["interval_90"][1],
+                  "rel_error": abs(d["value"] - t) / den,
+                  "prior_covered": d["prior_interval_90"][0] <= t <= d["prior_interval_90"][1],
+                  "map_value": fs["value"], "map_interval_90": fs["interval_90"],
+                  "map_covered": fs["interval_90"][0] <= t <= fs["interval_90"][1],
+                  "map_rel_error": abs(fs["value"] - t) / den}
+    return out
+
+
+def score_parameters(rows):
+    """[{group, parameter, n, covered, ci95, median_rel_error, map_covered, map_median_rel_error,
+    prior_covered}]: for the suspension-fault recordings called right (fault and location),
+    the model update's 90 % intervals against the true k_pz and c_eq and its median relative
+    error, beside the severity map's; per front / rear corners and all."""
+    out = []
+    right = [r for r in rows if r["right"] and r.get("parameters")]
+    for name, sel in (("front corners (1L, 1R)", [r for r in right if r["location"][0] == "1"]),
+                      ("rear corners (2L, 2R)", [r for r in right if r["location"][0] == "2"]),
+                      ("all corners", right)):
+        for k in ("k_pz", "c_eq"):
+            ps = [r["parameters"][k] for r in sel]
+            n = len(ps)
+            cov = sum(p["covered"] for p in ps)
+            out.append({"group": name, "parameter": k, "n": n, "covered": cov,
+                        "ci95": _ci95(cov, n),
+                        "median_rel_error": float(np.median([p["rel_error"] for p in ps]))
+                        if n else None,
+                        "prior_covered": sum(p["prior_covered"] for p in ps),
+                        "map_covered": sum(p["map_covered"] for p in ps),
+                        "map_median_rel_error": float(np.median([p["map_rel_error"]
+                                                                 for p in ps])) if n else None})
+    return out
 
 
 # The groups a blind test is judged by: the bearing spalls from 1 mm and the suspension faults
@@ -536,6 +727,23 @@ def blind_md(score, dataset, library):
                   "| true | called | recordings |", "|---|---|---|"]
         lines += [f"| {t} | {c} | {n} |" for (t, c), n in
                   sorted(wrong.items(), key=lambda kv: (-kv[1], kv[0]))]
+    pg = [g for g in s.get("parameters", []) if g["n"]]
+    if pg:
+        lines += ["", "Corner parameters of the suspension-fault recordings called right (fault "
+                      "and location): the model update's 90 % interval holding the true value "
+                      "(the unit's drawn value with the fault applied), its median relative "
+                      "error, beside the severity map's (the nominal set's values at the "
+                      "severity and its interval) and the prior's interval alone:", "",
+                  "| corners | parameter | n | update covers | 95 % interval | update median "
+                  "rel. error | severity map covers | map median rel. error | prior covers |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for g in pg:
+            lines.append(f"| {g['group']} | {g['parameter']} | {g['n']} | {g['covered']}/{g['n']} "
+                         f"| {g['ci95'][0]:.2f}-{g['ci95'][1]:.2f} | {g['median_rel_error']:.3f} "
+                         f"| {g['map_covered']}/{g['n']} | {g['map_median_rel_error']:.3f} | "
+                         f"{g['prior_covered']}/{g['n']} |")
+    if s.get("parameters_note"):
+        lines += ["", f"Corner parameters not scored: {s['parameters_note']}"]
     lines += ["", "Refused: the recording could not be identified (message in blind.json), "
                   "counted as not right. The baseline detectors' table for the same dataset: "
                   "`python -m scenarios.diagnosis --dataset DATASET` (thresholds from its own "
@@ -569,14 +777,26 @@ def health_md(res):
              "| hypothesis | probability |", "|---|---|"]
     lines += [f"| {k} | {v:.4f} |" for k, v in res["probabilities"].items()]
     if res["parameters"]:
-        lines += ["", "| corner parameter | estimate | 90 % interval | nominal | unit |",
-                  "|---|---|---|---|---|"]
+        lines += ["", "| corner parameter | estimate | 90 % interval | prior's 90 % interval | "
+                      "severity map (90 %) | nominal | unit |", "|---|---|---|---|---|---|---|"]
+        hows = []
         for k, d in res["parameters"].items():
             nom = f"{d['nominal']:.4g}" if d["nominal"] is not None else "-"
+            pr = d.get("prior_interval_90")
+            fs = d.get("from_severity")
             lines.append(f"| {k} | {d['value']:.4g} | {d['interval_90'][0]:.4g} - "
-                         f"{d['interval_90'][1]:.4g} | {nom} | {d['unit']} |")
-        lines += ["", "Corner parameters from the severity posterior through the fault's "
-                      "parameter map (model.monitoring.faults)."]
+                         f"{d['interval_90'][1]:.4g} | "
+                         + (f"{pr[0]:.4g} - {pr[1]:.4g}" if pr else "-") + " | "
+                         + (f"{fs['value']:.4g} ({fs['interval_90'][0]:.4g} - "
+                            f"{fs['interval_90'][1]:.4g})" if fs else "-")
+                         + f" | {nom} | {d['unit']} |")
+            if d["how"] not in hows:
+                hows.append(d["how"])
+        lines += [""] + [f"- {h}" for h in hows]
+        if any("prior_interval_90" in d for d in res["parameters"].values()):
+            lines += ["", "An interval close to the prior's says the recording tells little about "
+                          "that parameter (the rear corners carry a tenth of the front's load and "
+                          "barely move the features)."]
     lib = res["library"]
     lines += ["", f"Library {lib['folder']}: {lib['cases']} runs, {lib['healthy_runs']} healthy "
                   f"at this point; scatter over {lib['scatter_groups']} {lib['scatter_over']}; "

@@ -88,10 +88,11 @@ def to_theta(k_pz, c_eq, params):
 
 
 def from_theta(theta, params):
-    """(k_pz, c_eq) of theta (... x 2): the inverse of `to_theta`."""
+    """(k_pz, c_eq) of theta (... x 2): the inverse of `to_theta`; a theta2 below ln C_FLOOR
+    (which the Gaussian prior and posterior allow) is c_eq = 0, no friction left."""
     t = np.asarray(theta, dtype=float)
     return (params.k_pz * np.exp(t[..., 0]),
-            params.c_eq * (np.exp(t[..., 1]) - C_FLOOR))
+            params.c_eq * np.maximum(np.exp(t[..., 1]) - C_FLOOR, 0.0))
 
 
 def run_corner_values(labels, params, bench_text, params_sha256=None):
@@ -314,7 +315,7 @@ def summary(post, params):
                 return params.k_pz * np.exp(t)
         else:
             def fn(t):
-                return params.c_eq * (np.exp(t) - C_FLOOR)
+                return params.c_eq * np.maximum(np.exp(t) - C_FLOOR, 0.0)
         lo, mid, hi = _marginal_quantiles(post, j)
         out[name] = (float(fn(mid)), [float(fn(lo)), float(fn(hi))], _marginal_mean(post, j, fn))
     return out
