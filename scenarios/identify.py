@@ -289,7 +289,8 @@ def library_updating(folder, lib):
     settings = {"features_sha256": lib.meta.get("features_sha256"), "params_sha256": psha,
                 "bench_sha256": hashlib.sha256((bench or "").encode()).hexdigest(),
                 "order": updating.ORDER, "c_floor": updating.C_FLOOR,
-                "prior_z": updating.PRIOR_Z, "coverage": updating.COVERAGE,
+                "prior_z": updating.PRIOR_Z, "prior": updating.PRIOR,
+                "prior_widen": updating.PRIOR_WIDEN, "coverage": updating.COVERAGE,
                 "tempers": list(updating.TEMPERS)}
     key = (str(folder.resolve()), json.dumps(settings, sort_keys=True))
     if key in _UPDATING:
@@ -330,7 +331,8 @@ def updated_parameters(fault, location, severity, interval, x, lib, library, poi
     try:
         u = library_updating(library, lib)
         theta = updating.to_theta(*u["values"][location].T, u["params"])
-        sur = updating.fit_surrogate(lib.X, lib.labels, theta, location, point)
+        sur = updating.fit_surrogate(lib.X, lib.labels, theta, location, point,
+                                     prior_fault=fault if updating.PRIOR == "fault" else None)
         T = updating.temper_for(u["calibration"], location, fault)
         est = updating.estimate(sur, x, u["params"], T)
     except (updating.UpdateError, np.linalg.LinAlgError, KeyError) as err:

@@ -26,11 +26,17 @@ per-feature scatter over units (health._scatter, the between- plus within-unit v
 their correlation shrunk by Ledoit-Wolf (health._shrunk_correlation): Sigma = D R* D, times
 (1 + 1 / n) for a fit from n runs.
 
-Prior: Gaussian, theta ~ N(m0, P0), m0 the healthy runs' mean theta, P0 diagonal with
-variance s_h^2 + (r / 2)^2 per component: s_h the fleet's healthy spread (the unit draws) and r
-the largest distance of the library's fault values at the corner from m0, so that the
-suspension faults' whole range lies within two prior standard deviations (without r the prior
-would be the healthy fleet's and would refuse any fault).
+Prior (`prior`): Gaussian, theta ~ N(m0, P0), given the fault the health estimate calls
+(PRIOR = "fault"): m0 the mean theta of that fault's library runs at the corner (each relative
+to its unit's healthy theta, on the fleet's mean), P0 = PRIOR_WIDEN^2 (their covariance + the
+healthy fleet's covariance): the fault's range of severities and an unseen unit's own scatter
+in the directions the fault leaves alone (a weak spring's c_eq, a lost link's k_pz). The
+fleet prior (PRIOR = "fleet", and where the library has fewer than 3 runs of the fault): m0 the
+healthy mean, P0 diagonal, s_h^2 + (r / PRIOR_Z)^2, r the largest distance of a suspension
+fault's value from m0, every library fault inside the prior's 90 % interval. Chosen on the
+library's left-out units (scenarios/IDENTIFY.md): the fleet prior leaves the rear corners at
+the prior's wide interval (median errors of k_pz 0.5-0.6), the fault's prior brings them to
+0.1.
 
 Posterior: p(theta | x) ~ N(theta; m0, P0) exp(-(x - A phi(theta))^T Sigma^-1 (x - A phi) /
 (2 T)), T the calibrated temperature (`calibrate`). Linear: Gaussian, precision P0^-1 + B^T
@@ -40,13 +46,16 @@ the posterior median (value) and mean in N/m or N s/m, and the 5 % and 95 % quan
 marginal (the interval).
 
 Calibration (`calibrate`): every suspension-fault run of the library at its own corner is
-updated against the library without its bogie unit; T per corner and fault (the one the health
-estimate calls) is the smallest of TEMPERS for which the 90 % intervals hold the runs' true
-k_pz and c_eq each in at least COVERAGE of them.
+updated against the library without its bogie unit (with its own fault's prior: the right
+call); T per corner is the smallest of TEMPERS for which the 90 % intervals hold the runs' true
+k_pz and c_eq each in at least COVERAGE of them (per corner and fault too, for the record).
 
 Limits: a corner whose features barely move (the rear corners carry 2.8-5.5 kN against 52-55 kN
 at the front, scenarios/IDENTIFY.md) gives a surrogate with small slopes and a posterior close to
-the prior: the update then says "the prior back", which is what such a recording can tell.
+the prior: the update then gives the called fault's prior back (its range of severities and the
+fleet's scatter), which is what such a recording can tell; `estimate` reports the prior's
+interval beside the posterior's. The values hold for a fault the library holds: a recording of
+another fault or a wrong call gets the called fault's prior.
 """
 from __future__ import annotations
 
@@ -68,6 +77,9 @@ COVERAGE = 0.90        # the 90 % interval's target coverage on the left-out lib
 TEMPERS = (1, 1.5, 2, 3, 4, 6, 8, 12, 16, 24, 32, 48, 64, 96, 128, 256, 512, 1024)
 MIN_HEALTHY = 10       # healthy runs needed at the operating point (the residual's covariance)
 ERROR_FLOOR = 0.1      # c_eq's relative error is taken against at least this fraction of nominal
+PRIOR = "fault"        # the prior: "fault" (given the called fault) or "fleet" (`prior`)
+PRIOR_WIDEN = 1.5      # the fault-given prior's standard deviations x this (1, 1.5, 2 compared
+                       # on the library's left-out units: 1 under-covers, 1.5 and 2 alike)
 PRIOR_Z = 1.645        # the faults' farthest library value lies at this many prior sd (the 90 % bound)
 MIN_FAULTY = 4         # suspension-fault runs needed at the corner (the surrogate's slopes)
 
@@ -173,11 +185,12 @@ class Surrogate:
         return self.coef[0], self.coef[1:3].T
 
 
-def fit_surrogate(X, labels, theta, corner, point, order=ORDER):
+def fit_surrogate(X, labels, theta, corner, point, order=ORDER, prior_fault=None):
     """The Surrogate of the library's runs (X: runs x features, dB; labels: the library's label
     arrays; theta: runs x 2, the true theta of each run at `corner`) at operating point
     point = (speed_kmh, load_t). UpdateError when the library has fewer than MIN_HEALTHY healthy
-    runs there or fewer than MIN_FAULTY suspension-fault runs at the corner."""
+    runs there or fewer than MIN_FAULTY suspension-fault runs at the corner. prior_fault: the
+    fault the prior is conditioned on (`prior`), None for the fleet-and-faults prior."""
     from model.monitoring import health
     L = labels
     at = (L["speed_kmh"].astype(float) == point[0]) & (L["load_t"].astype(float) == point[1])
@@ -221,13 +234,37 @@ def fit_surrogate(X, labels, theta, corner, point, order=ORDER):
     sd = np.maximum(sd, health.SIGMA_FLOOR_DB)
     Rs, _ = health._shrunk_correlation(R)
     cov = Rs * np.outer(sd, sd) * (1.0 + 1.0 / rows.sum())
-    th_h = np.asarray(theta, dtype=float)[h]
-    m0 = th_h.mean(axis=0)
-    s_h = th_h.std(axis=0, ddof=1) if h.sum() > 1 else np.zeros(2)
-    reach = np.max(np.abs(np.asarray(theta, dtype=float)[fz] - m0), axis=0)
-    P0 = np.diag(s_h ** 2 + (reach / PRIOR_Z) ** 2 + 1e-6)
+    m0, P0, s_h = prior(np.asarray(theta, dtype=float), h, fz, fault, prior_fault, Tp)
     return Surrogate(coef, used, cov, m0, P0, order, int(h.sum()), int(fz.sum()), s_h, corner,
                      tuple(point))
+
+
+def prior(theta, h, fz, fault, given=None, paired=None):
+    """(mean, covariance, healthy spread) of the Gaussian prior on theta from the library's true
+    theta: of the healthy runs h and the suspension-fault runs fz at the corner.
+
+    given None (the fleet and the faults): mean the healthy mean m_h, covariance diagonal,
+    s_h^2 + (r / PRIOR_Z)^2 per component (s_h the healthy spread, r the largest distance of a
+    fault run from m_h: every library fault inside the prior's 90 % interval).
+    given a fault name (PRIOR = "fault": the fault the health estimate calls): mean that
+    fault's runs' mean theta at the corner, each run's theta relative to its own unit's
+    healthy theta and placed on the fleet's mean (`paired`, as the surrogate's fit takes
+    them: the carrier units' own offsets, in the directions the fault leaves alone, are not
+    the fault's), covariance their covariance plus the fleet's healthy covariance (the fault's
+    range of severities, an unseen unit's own scatter), times PRIOR_WIDEN^2; the fleet prior if
+    the library has fewer than 3 runs of it there."""
+    th_h = theta[h]
+    m_h = th_h.mean(axis=0)
+    C_h = np.cov(th_h.T) if h.sum() > 2 else np.zeros((2, 2))
+    s_h = np.sqrt(np.diag(C_h))
+    if given is not None:
+        sel = fz & (fault == given)
+        if sel.sum() >= 3:
+            th_f = (theta if paired is None else paired)[sel]
+            return (th_f.mean(axis=0),
+                    PRIOR_WIDEN ** 2 * (np.cov(th_f.T) + C_h) + 1e-6 * np.eye(2), s_h)
+    reach = np.max(np.abs(theta[fz] - m_h), axis=0)
+    return m_h, np.diag(s_h ** 2 + (reach / PRIOR_Z) ** 2 + 1e-6), s_h
 
 
 # --------------------------------------------------------------------------------------------
@@ -359,7 +396,7 @@ def left_out_runs(X, labels, values, params, order=ORDER):
         point = (float(L["speed_kmh"][i]), float(L["load_t"][i]))
         try:
             sur = fit_surrogate(X[keep], sub, to_theta(*values[c][keep].T, params), c, point,
-                                order)
+                                order, fault[i] if PRIOR == "fault" else None)
         except UpdateError:
             continue
         out.append({"corner": c, "unit": units[i], "fault": fault[i],
@@ -391,8 +428,8 @@ def calibrate(X, labels, values, params, order=ORDER, target=COVERAGE, tempers=T
     every fault together: the smallest temperature of `tempers` whose 90 % intervals hold the
     true k_pz and c_eq of the library's runs of that suspension fault at that corner (each run
     updated against the library without its unit) in at least `target` of them (the largest
-    if none does). The update itself does not know the fault; the temperature is chosen by the
-    fault the health estimate calls (`temper_for`)."""
+    if none does). With PRIOR = "fault" each run's prior is that of its own fault (the right
+    call); `temper_for` picks the corner's."""
     runs = left_out_runs(X, labels, values, params, order)
     out = {}
     groups = {}
@@ -414,9 +451,11 @@ def calibrate(X, labels, values, params, order=ORDER, target=COVERAGE, tempers=T
     return out
 
 
-def temper_for(calibration, corner, fault):
-    """The calibrated temperature of `calibrate`'s result for the corner and the called fault
-    (the corner's over every fault if that fault has none; 1 without a calibration)."""
+def temper_for(calibration, corner, fault=None):
+    """The calibrated temperature of `calibrate`'s result for the corner: the one over every
+    suspension fault there (48 runs of 6 units in the shipped library; the per-fault ones, 2
+    units each, are listed for the record, too few units to set a temperature), else the
+    called fault's; 1 without a calibration."""
     c = calibration or {}
-    got = c.get(f"{corner}:{fault}") or c.get(corner)
+    got = c.get(corner) or c.get(f"{corner}:{fault}")
     return float(got["temper"]) if got else 1.0
