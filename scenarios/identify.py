@@ -637,6 +637,9 @@ def _score_parameters(pars, truth):
                   "covered": d["interval_90"][0] <= t <= d["interval_90"][1],
                   "rel_error": abs(d["value"] - t) / den,
                   "prior_covered": d["prior_interval_90"][0] <= t <= d["prior_interval_90"][1],
+                  "width_vs_prior": ((d["interval_90"][1] - d["interval_90"][0])
+                                     / max(d["prior_interval_90"][1] - d["prior_interval_90"][0],
+                                           1e-300)),
                   "map_value": fs["value"], "map_interval_90": fs["interval_90"],
                   "map_covered": fs["interval_90"][0] <= t <= fs["interval_90"][1],
                   "map_rel_error": abs(fs["value"] - t) / den}
@@ -645,14 +648,18 @@ def _score_parameters(pars, truth):
 
 def score_parameters(rows):
     """[{group, parameter, n, covered, ci95, median_rel_error, map_covered, map_median_rel_error,
-    prior_covered}]: for the suspension-fault recordings called right (fault and location),
-    the model update's 90 % intervals against the true k_pz and c_eq and its median relative
-    error, beside the severity map's; per front / rear corners and all."""
+    prior_covered, width_vs_prior}]: for the suspension-fault recordings called right (fault
+    and location), the model update's 90 % intervals against the true k_pz and c_eq and its
+    median relative error, beside the severity map's and the prior's (width_vs_prior: the
+    median of the update's interval width over its prior's); per front / rear corners, per
+    fault and all."""
+    from model.monitoring.updating import SUSPENSION as faults
     out = []
     right = [r for r in rows if r["right"] and r.get("parameters")]
-    for name, sel in (("front corners (1L, 1R)", [r for r in right if r["location"][0] == "1"]),
-                      ("rear corners (2L, 2R)", [r for r in right if r["location"][0] == "2"]),
-                      ("all corners", right)):
+    for name, sel in ([("front corners (1L, 1R)", [r for r in right if r["location"][0] == "1"]),
+                       ("rear corners (2L, 2R)", [r for r in right if r["location"][0] == "2"])]
+                      + [(f, [r for r in right if r["fault"] == f]) for f in faults]
+                      + [("all", right)]):
         for k in ("k_pz", "c_eq"):
             ps = [r["parameters"][k] for r in sel]
             n = len(ps)
@@ -662,6 +669,8 @@ def score_parameters(rows):
                         "median_rel_error": float(np.median([p["rel_error"] for p in ps]))
                         if n else None,
                         "prior_covered": sum(p["prior_covered"] for p in ps),
+                        "width_vs_prior": float(np.median([p["width_vs_prior"] for p in ps]))
+                        if n else None,
                         "map_covered": sum(p["map_covered"] for p in ps),
                         "map_median_rel_error": float(np.median([p["map_rel_error"]
                                                                  for p in ps])) if n else None})
@@ -736,12 +745,13 @@ def blind_md(score, dataset, library):
                       "(the unit's drawn value with the fault applied), its median relative "
                       "error, beside the severity map's (the nominal set's values at the "
                       "severity and its interval) and the prior's interval alone:", "",
-                  "| corners | parameter | n | update covers | 95 % interval | update median "
-                  "rel. error | severity map covers | map median rel. error | prior covers |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  "| recordings | parameter | n | update covers | 95 % interval | update median "
+                  "rel. error | width / prior's | severity map covers | map median rel. error "
+                  "| prior covers |", "|---|---|---|---|---|---|---|---|---|---|"]
         for g in pg:
             lines.append(f"| {g['group']} | {g['parameter']} | {g['n']} | {g['covered']}/{g['n']} "
                          f"| {g['ci95'][0]:.2f}-{g['ci95'][1]:.2f} | {g['median_rel_error']:.3f} "
+                         f"| {g['width_vs_prior']:.2f} "
                          f"| {g['map_covered']}/{g['n']} | {g['map_median_rel_error']:.3f} | "
                          f"{g['prior_covered']}/{g['n']} |")
     if s.get("parameters_note"):
