@@ -30,10 +30,13 @@ posterior over none and every fault@location of the library, with the fault's se
 Outputs in --out (default results/identify):
   health.json  fault (a model.monitoring.faults name or "none"), location, severity (the fault's unit),
                severity_unit, severity_interval ([lo, hi], 90 %), probabilities
-               ("fault@location" -> p, with "none", summing to 1), parameters (the corner
-               parameters the estimated severity implies, with the interval's, for the corner
-               faults), operating_point, warnings, recording, library, features (measured,
-               predicted and healthy, with the fleet's scatter)
+               ("fault@location" -> p, with "none", summing to 1), parameters (for the
+               suspension faults k_pz and c_eq at the corner by model update from the
+               library's runs, model/monitoring/updating.py, with their 90 % intervals, the
+               prior's and the severity map's; the fault's other corner values, and those
+               of loose_box and clearance, from the severity map: the nominal set's values
+               at the estimated severity), operating_point, warnings, recording, library,
+               features (measured, predicted and healthy, with the fleet's scatter)
   health.md    the same for a reader
   fig_severity.png  posterior over severity of the most probable faults
   fig_features.png  measured against predicted features (dB), the healthy fleet's band
@@ -43,7 +46,9 @@ file, nothing written), 130 / 143 after SIGINT / SIGTERM.
 --score DATASET: the blind test. Every ok case of a scenarios.dataset folder is identified from
 its signals alone (speed from the orders or tach) and scored with the folder's labels: healthy
 called none, fault type and location right, the 90 % interval holding the true severity, per
-fault, severity and speed with Clopper-Pearson 95 % intervals; blind.json and blind.md. Refused
+fault, severity and speed with Clopper-Pearson 95 % intervals, and for the suspension faults
+called right the updated k_pz and c_eq against the unit's true values (drawn from the dataset's
+bench and parameter file) beside the severity map's; blind.json and blind.md. Refused
 (exit 2) if any case's bogie unit (without units: its seed) is one the library was built from.
 
 Guards: a recording whose samples are one of the library's runs (the same sha256) is refused (a

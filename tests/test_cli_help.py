@@ -22,7 +22,8 @@ COMMANDS = ["scenarios.nominal", "scenarios.sweep", "scenarios.contact_patches",
             "benchmarks.bench_bearing", "benchmarks.bench_bearing_model", "scenarios.dataset",
             "scenarios.diagnosis", "benchmarks.bench_dataset", "benchmarks.bench_profiles", "scenarios.stability",
             "scenarios.identify", "validation.fleet", "validation.bearing_housing",
-            "validation.spall_size", "validation.library_loo", "benchmarks.bench_compile"]
+            "validation.spall_size", "validation.library_loo", "validation.updating_loo",
+            "benchmarks.bench_compile"]
 
 COMMON_UNITS = {"--speed": "[km/h]", "--load": "[t]", "--duration": "[s]"}
 

@@ -68,7 +68,8 @@ PARAMETERS = ("k_pz", "c_eq")
 UNITS = {"k_pz": "N/m", "c_eq": "N s/m"}
 SUSPENSION = ("weak_spring", "lenoir_lost", "lenoir_seized")
 HEALTHY = "none"
-C_FLOOR = 0.3          # the damping's log shift, a fraction of the nominal c_eq (module docstring)
+C_FLOOR = 1.0          # the damping's log shift, x the nominal c_eq (module docstring; 0.1, 0.3, 1
+                       # and 3 compared on the library's left-out units: 1 and 3 alike, best)
 ORDER = "linear"       # the surrogate's order in theta ("linear" or "quadratic"; chosen on the
                        # library's left-out units, scenarios/IDENTIFY.md)
 GRID = 121             # points per parameter of the posterior grid (quadratic surrogate)
