@@ -109,17 +109,21 @@ def test_synthetic_linear_library_recovers_the_model_and_its_intervals_cover():
     n_fit = sur.healthy_runs + sur.faulty_runs
     assert np.allclose(sur.cov / (1 + 1 / n_fit), S, atol=0.25 * sd.max() ** 2)
     p = _params()
-    n, hit = 400, {"k_pz": 0, "c_eq": 0}
-    for _ in range(n):
+    n, hit = 400, [0, 0]
+    for i in range(n):
         t = rng.multivariate_normal(sur.prior_mean, sur.prior_cov)
         x = a + B @ t + rng.multivariate_normal(np.zeros(d), S)
-        est = updating.estimate(sur, x, p)
-        k, c = updating.from_theta(t, p)
-        for name, v in (("k_pz", k), ("c_eq", c)):
-            lo, hi = est[name]["interval_90"]
-            hit[name] += lo <= v <= hi
-    for name, h in hit.items():     # 90 % intervals: the count within the binomial 99.9 % range
-        assert binomtest(h, n, 0.9).pvalue > 1e-3, (name, h)
+        post = updating.posterior(sur, x)
+        q = [updating._marginal_quantiles(post, j) for j in (0, 1)]
+        for j in (0, 1):
+            hit[j] += q[j][0] <= t[j] <= q[j][2]
+        if i < 20:       # the reported intervals: the theta quantiles mapped to N/m, N s/m
+            est = updating.estimate(sur, x, p)
+            ks, cs = updating.from_theta(np.array([[q[0][0], q[1][0]], [q[0][2], q[1][2]]]), p)
+            assert est["k_pz"]["interval_90"] == pytest.approx(list(ks), rel=1e-12)
+            assert est["c_eq"]["interval_90"] == pytest.approx(list(cs), rel=1e-12)
+    for j, h in enumerate(hit):     # 90 % intervals: the count within the binomial 99.9 % range
+        assert binomtest(h, n, 0.9).pvalue > 1e-3, (j, h)
 
 
 def test_true_corner_values_are_the_unit_draw_with_the_fault_applied():
