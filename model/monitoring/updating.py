@@ -177,6 +177,7 @@ class Surrogate:
     healthy_sd: np.ndarray
     corner: str
     point: tuple
+    prior_from: str = "the fleet and the faults' range"
 
     def mean(self, theta):
         return design(theta, self.order) @ self.coef
@@ -235,14 +236,14 @@ def fit_surrogate(X, labels, theta, corner, point, order=ORDER, prior_fault=None
     sd = np.maximum(sd, health.SIGMA_FLOOR_DB)
     Rs, _ = health._shrunk_correlation(R)
     cov = Rs * np.outer(sd, sd) * (1.0 + 1.0 / rows.sum())
-    m0, P0, s_h = prior(np.asarray(theta, dtype=float), h, fz, fault, prior_fault, Tp)
+    m0, P0, s_h, what = prior(np.asarray(theta, dtype=float), h, fz, fault, prior_fault, Tp)
     return Surrogate(coef, used, cov, m0, P0, order, int(h.sum()), int(fz.sum()), s_h, corner,
-                     tuple(point))
+                     tuple(point), what)
 
 
 def prior(theta, h, fz, fault, given=None, paired=None):
-    """(mean, covariance, healthy spread) of the Gaussian prior on theta from the library's true
-    theta: of the healthy runs h and the suspension-fault runs fz at the corner.
+    """(mean, covariance, healthy spread, what it is) of the Gaussian prior on theta from the
+    library's true theta: of the healthy runs h and the suspension-fault runs fz at the corner.
 
     given None (the fleet and the faults): mean the healthy mean m_h, covariance diagonal,
     s_h^2 + (r / PRIOR_Z)^2 per component (s_h the healthy spread, r the largest distance of a
@@ -263,9 +264,12 @@ def prior(theta, h, fz, fault, given=None, paired=None):
         if sel.sum() >= 3:
             th_f = (theta if paired is None else paired)[sel]
             return (th_f.mean(axis=0),
-                    PRIOR_WIDEN ** 2 * (np.cov(th_f.T) + C_h) + 1e-6 * np.eye(2), s_h)
+                    PRIOR_WIDEN ** 2 * (np.cov(th_f.T) + C_h) + 1e-6 * np.eye(2), s_h,
+                    f"given {given} ({int(sel.sum())} library runs of it there and the fleet's "
+                    f"scatter, x {PRIOR_WIDEN:g})")
     reach = np.max(np.abs(theta[fz] - m_h), axis=0)
-    return m_h, np.diag(s_h ** 2 + (reach / PRIOR_Z) ** 2 + 1e-6), s_h
+    return (m_h, np.diag(s_h ** 2 + (reach / PRIOR_Z) ** 2 + 1e-6), s_h,
+            "over the fleet and the suspension faults' range")
 
 
 # --------------------------------------------------------------------------------------------
@@ -371,8 +375,8 @@ def estimate(sur, x, params, temper=1.0, how_extra=""):
     how = (f"model update from the library's runs: a {sur.order} surrogate of the features in "
            f"(ln k_pz, ln c_eq) at {sur.corner}, fitted on {sur.healthy_runs} healthy and "
            f"{sur.faulty_runs} suspension-fault runs at {sur.point[0]:g} km/h, "
-           f"{sur.point[1]:g} t, the fleet's residual covariance, a Gaussian prior over the "
-           f"fleet and the faults' range, temperature {temper:g}" + how_extra)
+           f"{sur.point[1]:g} t, the fleet's residual covariance, a Gaussian prior "
+           f"{sur.prior_from}, temperature {temper:g}" + how_extra)
     return {name: {"value": s[name][0], "interval_90": s[name][1], "unit": UNITS[name],
                    "nominal": float(getattr(params, name)), "posterior_mean": s[name][2],
                    "prior_interval_90": s0[name][1], "how": how} for name in PARAMETERS}
