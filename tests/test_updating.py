@@ -214,3 +214,34 @@ def test_identify_warns_instead_of_failing_without_an_update(tmp_path):
                              (50.0, 10.0), p, warnings)
     assert out["c_eq"]["value"] == pytest.approx(0.5 * p.c_eq)
     assert len(warnings) == 1 and "0 runs of the suspension faults" in warnings[0]
+
+
+def test_blind_parameter_score_counts_and_errors():
+    """identify's score of the corner parameters on hand-made recordings: coverage counts,
+    median relative errors (c_eq's against at least 0.1 x nominal) and the severity map's."""
+    from scenarios.identify import _score_parameters, score_parameters
+
+    def pars(k, k_iv, c, c_iv, map_k, map_c):
+        return {"k_pz": {"value": k, "interval_90": k_iv, "nominal": 1e6,
+                         "prior_interval_90": [1e5, 1e7],
+                         "from_severity": {"value": map_k, "interval_90": [map_k, map_k]}},
+                "c_eq": {"value": c, "interval_90": c_iv, "nominal": 1e5,
+                         "prior_interval_90": [0.0, 4e5],
+                         "from_severity": {"value": map_c, "interval_90": [map_c, map_c]}}}
+    truth = {"k_pz": 4e5, "c_eq": 0.0}
+    a = _score_parameters(pars(5e5, [3e5, 6e5], 2e4, [0.0, 5e4], 4e5, 1e5), truth)
+    b = _score_parameters(pars(2e5, [1e5, 3e5], 1e3, [5e2, 2e3], 3e5, 0.0), truth)
+    assert a["k_pz"]["covered"] and not b["k_pz"]["covered"]
+    assert a["c_eq"]["rel_error"] == pytest.approx(2e4 / 1e4)          # floor 0.1 x 1e5
+    assert b["k_pz"]["map_rel_error"] == pytest.approx(0.25)
+    assert a["k_pz"]["width_vs_prior"] == pytest.approx(3e5 / 9.9e6)
+    assert _score_parameters({}, truth) is None
+    rows = [{"right": True, "location": "1L", "fault": "weak_spring", "parameters": a},
+            {"right": True, "location": "2R", "fault": "weak_spring", "parameters": b},
+            {"right": False, "location": "1L", "fault": "weak_spring", "parameters": a}]
+    g = {(x["group"], x["parameter"]): x for x in score_parameters(rows)}
+    allk = g[("all", "k_pz")]
+    assert (allk["n"], allk["covered"], allk["map_covered"]) == (2, 1, 1)
+    assert allk["median_rel_error"] == pytest.approx(np.median([0.25, 0.5]))
+    assert g[("front corners (1L, 1R)", "c_eq")]["n"] == 1
+    assert g[("lenoir_lost", "k_pz")]["n"] == 0
