@@ -60,6 +60,7 @@ import hashlib
 import json
 import math
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -397,8 +398,14 @@ def identify(recording, library, load_t, speed=None, case=None, channels=None, p
         raise UsageError(f"--recording {rec.source}: its samples are one of the library's own "
                          "runs; a library must not contain the recordings it scores")
     if speed is None:
+        # the orders on the part of the recording the features read (after the library's
+        # skipped start: a twin record's start from the smooth equilibrium is a transient
+        # whose lines are no orders; the bounds of estimate_speed were chosen on that part)
+        skip = int(round(float(meta.get("skip_s", 0.0)) * rec.rate_hz))
+        tail = (replace(rec, signals=rec.signals[:, skip:])
+                if rec.tach is None and rec.signals.shape[1] > 2 * skip else rec)
         try:
-            op = estimate_speed(rec, p.r0, p.roller_radius)
+            op = estimate_speed(tail, p.r0, p.roller_radius)
         except ValueError as err:
             raise UsageError(f"--speed: not given, and {err}; give --speed") from None
     else:
