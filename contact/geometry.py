@@ -176,34 +176,53 @@ def _centre_point(kind, cx, cy, cz, rm, t):
 
 
 @njit(cache=True)
-def _cone_distance(qx, qy, qz, c, e2, sigma, r0, e0, gamma, cg):
-    wx, wy, wz = qx - c[0], qy - c[1], qz - c[2]
-    s = wx * e2[0] + wy * e2[1] + wz * e2[2]
-    rho = math.sqrt(max(wx * wx + wy * wy + wz * wz - s * s, 0.0))
-    return (rho - r0 + gamma * (sigma * s - e0)) * cg
-
-
-@njit(cache=True)
 def contact_point(kind, sigma, alpha, centre, rm, rc, c, A, r0, e0, gamma):
     """Contact of the cone (wheelset centre c, rotation A) with one support.
 
     Returns (gap, P, n, t1, t2): gap < 0 means penetration; P the contact point; n the unit
     normal from the support into the wheel; t1 rolling direction, t2 = n x t1.
+    (`contact_point_scalars` with the vectors as arrays.)
     """
+    (gap, px, py, pz, nx, ny, nz, t1x, t1y, t1z, t2x, t2y, t2z) = contact_point_scalars(
+        kind, sigma, alpha, centre[0], centre[1], centre[2], rm, rc, c[0], c[1], c[2],
+        A[0, 1], A[1, 1], A[2, 1], r0, e0, gamma)
+    n = np.empty(3)
+    n[0], n[1], n[2] = nx, ny, nz
+    P = np.empty(3)
+    P[0], P[1], P[2] = px, py, pz
+    t1 = np.empty(3)
+    t1[0], t1[1], t1[2] = t1x, t1y, t1z
+    t2 = np.empty(3)
+    t2[0], t2[1], t2[2] = t2x, t2y, t2z
+    return gap, P, n, t1, t2
+
+
+@njit(cache=True, inline="always")
+def _cone_distance_s(qx, qy, qz, c0, c1, c2, e20, e21, e22, sigma, r0, e0, gamma, cg):
+    wx, wy, wz = qx - c0, qy - c1, qz - c2
+    s = wx * e20 + wy * e21 + wz * e22
+    rho = math.sqrt(max(wx * wx + wy * wy + wz * wz - s * s, 0.0))
+    return (rho - r0 + gamma * (sigma * s - e0)) * cg
+
+
+@njit(cache=True)
+def contact_point_scalars(kind, sigma, alpha, cx, cy, cz, rm, rc, c0, c1, c2, e20, e21, e22, r0,
+                          e0, gamma):
+    """`contact_point` on scalars, without an array: support centre (cx, cy, cz), wheelset
+    centre (c0, c1, c2), axle direction e2 = A e_y = (e20, e21, e22). Returns (gap, P, n, t1,
+    t2) as 13 floats (the arithmetic of `contact_point`, which calls it: bitwise the same)."""
     cg = 1.0 / math.sqrt(1.0 + gamma * gamma)
-    e2 = A[:, 1].copy()
-    cx, cy, cz = centre[0], centre[1], centre[2]
     if kind == ROLLER:
         t, h = alpha, 1e-4
     else:
-        t, h = c[0] - cx, 1e-4
+        t, h = c0 - cx, 1e-4
     for _ in range(3):
         qx, qy, qz = _centre_point(kind, cx, cy, cz, rm, t - h)
-        dm = _cone_distance(qx, qy, qz, c, e2, sigma, r0, e0, gamma, cg)
+        dm = _cone_distance_s(qx, qy, qz, c0, c1, c2, e20, e21, e22, sigma, r0, e0, gamma, cg)
         qx, qy, qz = _centre_point(kind, cx, cy, cz, rm, t)
-        d0 = _cone_distance(qx, qy, qz, c, e2, sigma, r0, e0, gamma, cg)
+        d0 = _cone_distance_s(qx, qy, qz, c0, c1, c2, e20, e21, e22, sigma, r0, e0, gamma, cg)
         qx, qy, qz = _centre_point(kind, cx, cy, cz, rm, t + h)
-        dp = _cone_distance(qx, qy, qz, c, e2, sigma, r0, e0, gamma, cg)
+        dp = _cone_distance_s(qx, qy, qz, c0, c1, c2, e20, e21, e22, sigma, r0, e0, gamma, cg)
         d2 = (dp - 2.0 * d0 + dm) / (h * h)
         # the contact is the *stationary* point of D (common normal, m . Q'(t) = 0). With a crown
         # radius larger than the roller radius (rm < 0) it is a maximum of D along the circle,
@@ -212,29 +231,22 @@ def contact_point(kind, sigma, alpha, centre, rm, rc, c, A, r0, e0, gamma):
             break
         t -= 0.5 * (dp - dm) / h / d2
     qx, qy, qz = _centre_point(kind, cx, cy, cz, rm, t)
-    D = _cone_distance(qx, qy, qz, c, e2, sigma, r0, e0, gamma, cg)
+    D = _cone_distance_s(qx, qy, qz, c0, c1, c2, e20, e21, e22, sigma, r0, e0, gamma, cg)
     # radial unit vector of the wheel through Q and the cone normal
-    wx, wy, wz = qx - c[0], qy - c[1], qz - c[2]
-    s = wx * e2[0] + wy * e2[1] + wz * e2[2]
-    rx, ry, rz = wx - s * e2[0], wy - s * e2[1], wz - s * e2[2]
+    wx, wy, wz = qx - c0, qy - c1, qz - c2
+    s = wx * e20 + wy * e21 + wz * e22
+    rx, ry, rz = wx - s * e20, wy - s * e21, wz - s * e22
     rho = math.sqrt(rx * rx + ry * ry + rz * rz)
     rx, ry, rz = rx / rho, ry / rho, rz / rho
-    n = np.empty(3)
-    n[0] = -(rx + sigma * gamma * e2[0]) * cg
-    n[1] = -(ry + sigma * gamma * e2[1]) * cg
-    n[2] = -(rz + sigma * gamma * e2[2]) * cg
+    n0 = -(rx + sigma * gamma * e20) * cg
+    n1 = -(ry + sigma * gamma * e21) * cg
+    n2 = -(rz + sigma * gamma * e22) * cg
     f = 0.5 * (rc + D)
-    P = np.empty(3)
-    P[0], P[1], P[2] = qx + f * n[0], qy + f * n[1], qz + f * n[2]
     # t1 = e_y x n / |.|, t2 = n x t1
-    t1 = np.empty(3)
-    inv = 1.0 / math.sqrt(n[2] * n[2] + n[0] * n[0])
-    t1[0], t1[1], t1[2] = n[2] * inv, 0.0, -n[0] * inv
-    t2 = np.empty(3)
-    t2[0] = n[1] * t1[2] - n[2] * t1[1]
-    t2[1] = n[2] * t1[0] - n[0] * t1[2]
-    t2[2] = n[0] * t1[1] - n[1] * t1[0]
-    return D - rc, P, n, t1, t2
+    inv = 1.0 / math.sqrt(n2 * n2 + n0 * n0)
+    t10, t11, t12 = n2 * inv, 0.0, -n0 * inv
+    return (D - rc, qx + f * n0, qy + f * n1, qz + f * n2, n0, n1, n2, t10, t11, t12,
+            n1 * t12 - n2 * t11, n2 * t10 - n0 * t12, n0 * t11 - n1 * t10)
 
 
 @njit(cache=True)

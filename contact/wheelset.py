@@ -255,9 +255,10 @@ def cone_candidate(k, kind, sigma, alpha, centre, rm, rc, c, A, r0, e0, gamma, k
     """The one contact candidate of support k for the cone on tubes (`contact.geometry`):
     (gap, P (3), n (3), t1 (3), t2 (3), K_H, a1, b1, L1/a, L2/a, L3/a), the constants those of
     the reference curvatures (kh[k], ...)."""
-    gap, P, n, t1, t2 = geo.contact_point(kind[k], sigma[k], alpha[k], centre[k], rm[k], rc[k],
-                                          c, A, r0, e0, gamma)
-    return (gap, P[0], P[1], P[2], n[0], n[1], n[2], t1[0], t1[1], t1[2], t2[0], t2[1], t2[2],
+    (gap, px, py, pz, nx, ny, nz, t1x, t1y, t1z, t2x, t2y, t2z) = geo.contact_point_scalars(
+        kind[k], sigma[k], alpha[k], centre[k, 0], centre[k, 1], centre[k, 2], rm[k], rc[k],
+        c[0], c[1], c[2], A[0, 1], A[1, 1], A[2, 1], r0, e0, gamma)
+    return (gap, px, py, pz, nx, ny, nz, t1x, t1y, t1z, t2x, t2y, t2z,
             kh[k], a1[k], b1[k], l1a[k], l2a[k], l3a[k])
 
 
