@@ -45,7 +45,7 @@ from contact import irregularities as irr
 from contact.kalker import creep_coefficients, creep_coefficients_nb
 from contact import profile_search as psr
 from contact import hertz_table
-from contact.bearing import _bearing_core
+from contact.bearing import DEFECT_COLUMNS as NDC, _bearing_core
 
 TANGENTIAL = {name: law.mode for name, law in cl.LAWS.items()}   # name -> kernel mode (contact/creep_laws.py)
 FASTSIM, FASTRIP, EXACT_TABLE, COULOMB = cl.FASTSIM, cl.FASTRIP, cl.EXACT_TABLE, cl.COULOMB
@@ -818,14 +818,15 @@ def bogie_kernel(front, rear, irregular, bearings=False):
     geometry) of each wheelset (CONE or PROFILES), irregular = 1 if any contact has an
     irregularity (0: none is compiled), bearings: with the axle-box roller bearings.
 
-    ``kernel(q, qt, t, P0, out0, P1, out1, G, Q, FM)`` (with bearings also ``BT, BC, BD, FB``):
-    generalized contact forces Q of both wheelsets in one compiled call per evaluation. q, qt, Q:
-    the 21 state coordinates or the engine's coordinates; P0, out0, P1, out1: each wheelset's
-    packed constants (`pack_constants`) and output; G = (the indices of z, y, phi, psi in q,
-    spin inertia, spin rate) of wheelset 1, then of wheelset 2 (12 numbers); FM (2 x 7) receives
-    each wheelset's force, total moment (global axes) and flange force; the bearings as
-    `bearings_generalized`. Only the wheelset (and box) entries of Q are written. Returns max |q|
-    over all coordinates (nan if any is nan): the divergence watch."""
+    ``kernel(W, t, h)``: generalized contact forces Q of both wheelsets (and the bearings) in one
+    compiled call per evaluation, everything in the workspace W (`workspace`): h = 0 for the
+    engine's coordinates, WS_PATH for the 21 state coordinates, whose q, q_t, Q, G (and BT) W
+    holds. P0, out0, P1, out1: each wheelset's packed constants (`pack_constants`) and output;
+    G = (the indices of z, y, phi, psi in q, spin inertia, spin rate) of wheelset 1, then of
+    wheelset 2 (12 numbers); FM (2 x 7) receives each wheelset's force, total moment (global axes)
+    and flange force; the bearings' BT, BC, BD, FB as `bearings_generalized`. Only the wheelset
+    (and box) entries of Q are written. Returns max |q| over all coordinates (nan if any is nan):
+    the divergence watch."""
     (m0, g0), (m1, g1) = (tuple(int(v) for v in front), tuple(int(v) for v in rear))
     key = (m0, g0, m1, g1, int(irregular), bool(bearings))
     for mode in (m0, m1):
@@ -884,21 +885,106 @@ def describe_variant(front, rear, irregular, bearings=False):
                                                                 else "")
 
 
+# The workspace of the compiled call (`workspace_layout`): one float array W holding the state,
+# the generalized forces, the packed constants and every output, so that a call from Python hands
+# numba three arguments (W, t, h) instead of ten or fourteen arrays (numba checks and unpacks
+# every array argument at each call: about 40 ns each). W[0:WS_HEAD] is the header: for the
+# engine's coordinates (h = 0) and for the 21 state coordinates (h = WS_PATH) the offsets of
+# q, q_t, Q (n entries each), G (12) and the bearing table BT (nb x NBT); then, shared, the
+# offsets and lengths of P0, out0, P1, out1, FM (2 x 7), BC (nb x nbc), BD (nd x DEFECT_COLUMNS),
+# FB (nb x 3) and nb, nbc, nd.
+WS_PATH = 6          # header entries per coordinate path: q, n, qt, Q, G, BT
+WS_SHARED = 2 * WS_PATH
+WS_HEAD = WS_SHARED + 15
+
+
+@njit(cache=True, inline="always")
+def _ws_path(W, h):
+    """(q, q_t, Q, G, BT offset) of coordinate path h (0 or WS_PATH) of workspace W."""
+    qo, n, qto, Qo, Go = int(W[h]), int(W[h + 1]), int(W[h + 2]), int(W[h + 3]), int(W[h + 4])
+    return W[qo:qo + n], W[qto:qto + n], W[Qo:Qo + n], W[Go:Go + 12], int(W[h + 5])
+
+
+@njit(cache=True, inline="always")
+def _ws_wheelsets(W):
+    """(P0, out0, P1, out1, FM0, FM1) of workspace W."""
+    o = WS_SHARED
+    p0, l0, u0, k0 = int(W[o]), int(W[o + 1]), int(W[o + 2]), int(W[o + 3])
+    p1, l1, u1, k1 = int(W[o + 4]), int(W[o + 5]), int(W[o + 6]), int(W[o + 7])
+    fm = int(W[o + 8])
+    return (W[p0:p0 + l0], W[u0:u0 + k0], W[p1:p1 + l1], W[u1:u1 + k1], W[fm:fm + 7],
+            W[fm + 7:fm + 14])
+
+
+@njit(cache=True, inline="always")
+def _ws_bearings(W, bto):
+    """(BT, BC, BD, FB) of workspace W, BT at offset bto."""
+    o = WS_SHARED
+    bco, bdo, fbo = int(W[o + 9]), int(W[o + 10]), int(W[o + 11])
+    nb, nbc, nd = int(W[o + 12]), int(W[o + 13]), int(W[o + 14])
+    return (W[bto:bto + nb * NBT].reshape((nb, NBT)), W[bco:bco + nb * nbc].reshape((nb, nbc)),
+            W[bdo:bdo + nd * NDC].reshape((nd, NDC)), W[fbo:fbo + 3 * nb].reshape((nb, 3)))
+
+
+def workspace(n_engine, P0, n_out0, P1, n_out1, G21, GE, bearings=None):
+    """The workspace W of a `bogie_kernel` call and named views of its parts: q, q_t, Q of the
+    engine's n_engine coordinates ("qE", "qtE", "QE"; q and q_t adjacent) and of the 21 state
+    coordinates ("q21", "qt21", "Q21"), "P0", "out0", "P1", "out1" (P0, P1 copied in; outputs
+    of n_out0, n_out1 entries), "FM" (2 x 7), and with bearings = (BT21, BTE, BC, BD) also "BT21",
+    "BTE", "BC", "BD" (copied in) and "FB" (nb x 3). Returns (W, views)."""
+    parts = [("qE", n_engine), ("qtE", n_engine), ("QE", n_engine), ("q21", 21), ("qt21", 21),
+             ("Q21", 21), ("GE", 12), ("G21", 12), ("P0", len(P0)), ("out0", n_out0),
+             ("P1", len(P1)), ("out1", n_out1), ("FM", 14)]
+    nb = nbc = nd = 0
+    if bearings is not None:
+        BT21, BTE, BC, BD = bearings
+        nb, nbc, nd = BC.shape[0], BC.shape[1], BD.shape[0]
+        parts += [("BT21", nb * NBT), ("BTE", nb * NBT), ("BC", nb * nbc), ("BD", nd * NDC),
+                  ("FB", 3 * nb)]
+    off, o = {}, WS_HEAD
+    for name, n in parts:
+        off[name] = (o, n)
+        o += n
+    W = np.zeros(o)
+    v = {name: W[a:a + n] for name, (a, n) in off.items()}
+    bt = {k: float(off[k][0]) if k in off else 0.0 for k in ("BTE", "BT21")}
+    W[0:WS_PATH] = (off["qE"][0], n_engine, off["qtE"][0], off["QE"][0], off["GE"][0], bt["BTE"])
+    W[WS_PATH:WS_SHARED] = (off["q21"][0], 21, off["qt21"][0], off["Q21"][0], off["G21"][0],
+                            bt["BT21"])
+    W[WS_SHARED:WS_HEAD] = (*off["P0"], *off["out0"], *off["P1"], *off["out1"], off["FM"][0],
+                            off.get("BC", (0, 0))[0], off.get("BD", (0, 0))[0],
+                            off.get("FB", (0, 0))[0], nb, nbc, nd)
+    v["P0"][:], v["P1"][:], v["GE"][:], v["G21"][:] = P0, P1, GE, G21
+    v["FM"] = v["FM"].reshape((2, 7))
+    if bearings is not None:
+        v["BT21"][:], v["BTE"][:] = np.ravel(BT21), np.ravel(BTE)
+        v["BC"][:], v["BD"][:] = np.ravel(BC), np.ravel(BD)
+        for k, shape in (("BT21", (nb, NBT)), ("BTE", (nb, NBT)), ("BC", (nb, nbc)),
+                         ("BD", (nd, NDC)), ("FB", (nb, 3))):
+            v[k] = v[k].reshape(shape)
+    return W, v
+
+
 def _bogie_kernel(m0, g0, m1, g1, x):
     @njit(cache=True)
-    def bogie_forces(q, qt, t, P0, out0, P1, out1, G, Q, FM):
-        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM[0], m0, g0, x)
-        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM[1], m1, g1, x)
+    def bogie_forces(W, t, h):
+        q, qt, Q, G, bto = _ws_path(W, h)
+        P0, out0, P1, out1, FM0, FM1 = _ws_wheelsets(W)
+        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM0, m0, g0, x)
+        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM1, m1, g1, x)
         return max_abs(q)
     return bogie_forces
 
 
 def _bogie_bearings_kernel(m0, g0, m1, g1, x):
     @njit(cache=True)
-    def bogie_forces_bearings(q, qt, t, P0, out0, P1, out1, G, Q, FM, BT, BC, BD, FB):
-        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM[0], m0, g0, x)
-        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM[1], m1, g1, x)
+    def bogie_forces_bearings(W, t, h):
+        q, qt, Q, G, bto = _ws_path(W, h)
+        P0, out0, P1, out1, FM0, FM1 = _ws_wheelsets(W)
+        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM0, m0, g0, x)
+        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM1, m1, g1, x)
         qmax = max_abs(q)
+        BT, BC, BD, FB = _ws_bearings(W, bto)
         bearings_generalized(q, qt, t, BT, BC, BD, Q, FB)
         return qmax
     return bogie_forces_bearings

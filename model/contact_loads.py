@@ -22,7 +22,8 @@ import struct
 import numpy as np
 from exudyn.itemInterface import ObjectGenericODE2
 
-from contact.wheelset import NBT, NREC, bogie_kernel, pack_constants, wheelset_variant
+from contact.wheelset import (NBT, NREC, WS_PATH, bogie_kernel, pack_constants,
+                              wheelset_variant, workspace)
 
 
 def gyroscopic_moment(q4, v4, spin_inertia, spin_rate):
@@ -41,17 +42,16 @@ def _gyroscopic(q4, v4, spin_inertia, spin_rate):
     return (k * (w1 * e2 - w2 * e1), k * (w2 * e0 - w0 * e2), k * (w0 * e1 - w1 * e0))
 
 
-def _entry_point(kernel, args):
-    """The compiled version of the numba dispatcher `kernel` for (q, q_t, t, *args) with q, q_t
-    one-dimensional float arrays and t a float, as a callable that skips numba's type dispatch on
-    every call (about 1 us of an evaluation's 30: the ten arguments' types looked up again each
-    time); `kernel` itself where numba does not offer it. `Dispatcher.compile` loads the version
-    from numba's cache (or compiles it) and returns its entry point, the function the dispatcher
-    would call for these types."""
+def _entry_point(kernel, W):
+    """The compiled version of the numba dispatcher `kernel` for (W, t, h) with W the workspace
+    (a one-dimensional float array), t a float and h an integer, as a callable that skips numba's
+    type dispatch on every call (the arguments' types looked up again each time); `kernel` itself
+    where numba does not offer it. `Dispatcher.compile` loads the version from numba's cache (or
+    compiles it) and returns its entry point, the function the dispatcher would call for these
+    types."""
     try:
         import numba
-        vec = numba.typeof(np.zeros(1))
-        return kernel.compile((vec, vec, numba.float64, *(numba.typeof(a) for a in args)))
+        return kernel.compile((numba.typeof(W), numba.float64, numba.int64))
     except Exception:   # noqa: BLE001 - any numba without it: the dispatcher works the same
         return kernel
 
@@ -119,21 +119,17 @@ class ContactLoads:
         self.evaluations += 1
 
     def pack(self):
-        """(Re)build the packed constants of the compiled path from the current wheelset contact
+        """(Re)build the workspace of the compiled path (`contact.wheelset.workspace`: the state,
+        forces, packed constants and outputs in one array) from the current wheelset contact
         objects; their f, m, rec arrays become views of the compiled call's output."""
         assert len(self.wheelsets) == 2, "the compiled path handles two wheelsets"
-        self._packed = []
-        G, GE = [], []
+        P, nout, G, GE = [], [], [], []
         for wc, sl, iy, om in self.wheelsets:
-            n = wc.layout.n
-            out = np.zeros(7 + n * NREC)
-            wc.f, wc.m, wc.rec = out[0:3], out[3:6], out[6:6 + n * NREC].reshape((n, NREC))
-            self._packed += [pack_constants(wc), out]
+            P.append(pack_constants(wc))
+            nout.append(7 + wc.layout.n * NREC)
             G += [*range(sl.start, sl.stop), iy, om]
             GE += [*self.free[sl], iy, om]
-        self._G = np.array(G, dtype=float)      # indices into the 21 state coordinates
-        self._GE = np.array(GE, dtype=float)    # indices into the engine coordinates
-        self._packed_for = [(ws[0], ws[0]._post) for ws in self.wheelsets]
+        brg = None
         if self.bearings is not None:
             nb = len(self.bearings)
             BT21, BTE = np.zeros((nb, NBT)), np.zeros((nb, NBT))
@@ -149,23 +145,35 @@ class ContactLoads:
                 BT21[k] = [*idx, *tail]
                 BTE[k] = [*self.free[idx], *tail]
                 start += len(tables[k])
-            self._B21, self._BE = (BT21, BC, BD), (BTE, BC, BD)
-        # the compiled call and its arguments after (q, q_t, t), for the 21 state coordinates and
-        # for the engine's coordinates (the user function's hot path unpacks one tuple)
-        P0, out0, P1, out1 = self._packed
-        Qa = getattr(self, "Qa", None)     # None before add_generalized_force: no engine call yet
+            brg = (BT21, BTE, BC, BD)
+        n_engine = getattr(self, "n_engine", 0)   # 0 before add_generalized_force
+        self.W, v = workspace(n_engine, P[0], nout[0], P[1], nout[1], np.array(G, float),
+                              np.array(GE, float), brg)
+        self._views = v
+        for (wc, *_), out in zip(self.wheelsets, (v["out0"], v["out1"])):
+            n = wc.layout.n
+            wc.f, wc.m, wc.rec = out[0:3], out[3:6], out[6:6 + n * NREC].reshape((n, NREC))
+        self._packed = [P[0], v["out0"], P[1], v["out1"]]
+        self._G, self._GE = v["G21"], v["GE"]   # indices into the 21 state / engine coordinates
+        self.Q21, self._FM = v["Q21"], v["FM"]
+        if brg is not None:
+            self.FB = v["FB"]
+            self._B21, self._BE = (v["BT21"], v["BC"], v["BD"]), (v["BTE"], v["BC"], v["BD"])
+        self._packed_for = [(ws[0], ws[0]._post) for ws in self.wheelsets]
         (m0, g0, x0), (m1, g1, x1) = (wheelset_variant(ws[0]) for ws in self.wheelsets)
         kernel = bogie_kernel((m0, g0), (m1, g1), max(x0, x1), self.bearings is not None)
-        if self.bearings is None:
-            self._call21 = (kernel, (P0, out0, P1, out1, self._G, self.Q21, self._FM))
-            self._callE = (kernel, (P0, out0, P1, out1, self._GE, Qa, self._FM))
+        # the compiled call and its arguments after t, for the 21 state coordinates and for the
+        # engine's coordinates
+        self._call21 = (kernel, (self.W, WS_PATH))
+        self._callE = (kernel, (self.W, 0))
+        if n_engine:
+            self.Qa = v["QE"]
+            # the user function's call: the compiled version for exactly these argument types,
+            # the workspace, its bytes (the engine's q and q_t are written there) and Q
+            self._hotE = (_entry_point(kernel, self.W), self.W, memoryview(self.W).cast("B"),
+                          v["QE"], v["qE"])
         else:
-            self._call21 = (kernel, (P0, out0, P1, out1, self._G, self.Q21, self._FM, *self._B21,
-                                     self.FB))
-            self._callE = (kernel, (P0, out0, P1, out1, self._GE, Qa, self._FM, *self._BE,
-                                    self.FB))
-        # the user function's call: the compiled version for exactly these argument types
-        self._hotE = (_entry_point(*self._callE), self._callE[1]) if Qa is not None else None
+            self._hotE = None
 
     def _stale(self):
         """True when a wheelset contact object was replaced (set_spin_rate) or re-excited since
@@ -190,8 +198,16 @@ class ContactLoads:
         Q = Qa)."""
         if self._stale():
             self.pack()
-        kernel, args = self._callE if engine else self._call21
-        self.qmax = kernel(q, qt, t, *args)
+        v = self._views
+        if engine:
+            v["qE"][:], v["qtE"][:] = q, qt
+            kernel, (W, h) = self._callE
+        else:
+            v["q21"][:], v["qt21"][:] = q, qt
+            kernel, (W, h) = self._call21
+        self.qmax = kernel(W, float(t), h)
+        if engine and Q is not v["QE"]:
+            Q[:] = v["QE"]
         self.evaluations += 1
 
     def add_generalized_force(self, nodes, n_engine, mass_matrix, force_vector=None):
@@ -202,21 +218,23 @@ class ContactLoads:
         force_vector: a constant generalized force on the engine coordinates added by the engine
         (model.bogie: the bodies' weights), or None. Returns its object number (a `SensorBody` on
         it records all coordinates at once)."""
-        self.Qa = Qa = np.zeros(n_engine)
+        self.n_engine = n_engine
         self.pack()
         me, isfinite = self, math.isfinite
-        # Exudyn hands the stage state as two Python lists of floats: they are written into two
-        # arrays kept for the run (struct.pack_into on their bytes, about 0.5 us each on a loaded
-        # machine where np.array(list) takes 2 us), and the forces go back as a list (the engine
-        # converts a list in one pass, an array element by element: benchmarks/README.md)
-        qa, qta = np.zeros(n_engine), np.zeros(n_engine)
-        qbytes, qtbytes = memoryview(qa).cast("B"), memoryview(qta).cast("B")
-        pack_into = struct.Struct(f"{n_engine}d").pack_into
-        last = [Qa.tolist()]
+        # Exudyn hands the stage state as two Python lists of floats: they are written into the
+        # workspace's q and q_t, which lie side by side (one struct.pack_into on its bytes, about
+        # 0.3 us per 30 numbers where np.array(list) takes 2 us), and the forces go back as a list
+        # (the engine converts a list in one pass, an array element by element:
+        # benchmarks/README.md)
+        W = self.W
+        assert W[2] == W[0] + n_engine        # q_t right after q (contact.wheelset.workspace)
+        pack_into = struct.Struct(f"{2 * n_engine}d").pack_into
+        at = 8 * int(W[0])                   # byte offset of the engine's q in the workspace
+        last = [self.Qa.tolist()]
 
         def uf(mbs, t, item, q, qt):
             # the hot path (one call per evaluation): no allocation beyond the returned list, no
-            # generator, the compiled call and its arguments unpacked from one tuple.
+            # generator, the compiled call and its workspace unpacked from one tuple.
             # The explicit solvers evaluate the first stage of a step at the state of the last
             # stage of the previous one: same (t, q, q_t), same forces (t = None invalidates)
             if t == me.t and q == me.q and qt == me.qt:
@@ -224,10 +242,9 @@ class ContactLoads:
             if me._stale():
                 me.pack()        # a wheelset contact was replaced (set_spin_rate) or re-excited
             me.t, me.q, me.qt = t, q, qt
-            pack_into(qbytes, 0, *q)
-            pack_into(qtbytes, 0, *qt)
-            kernel, args = me._hotE
-            qmax = kernel(qa, qta, t, *args)
+            kernel, W, wbytes, Qa, qa = me._hotE
+            pack_into(wbytes, at, *q, *qt)
+            qmax = kernel(W, t, 0)
             me.evaluations += 1
             if not qmax <= me.limit:           # also nan
                 me.qmax = qmax
