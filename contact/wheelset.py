@@ -384,8 +384,9 @@ def wheelset_forces(q4, v4, x_ws, kind, sigma, alpha, centre, rm, rc, omega_s, k
     c[0], c[1], c[2] = x_ws, y, z
     A = geo.wheelset_rotation(phi, psi)
     e2 = A[:, 1]
-    w = geo.wheelset_angular_velocity(phi, v4[2], v4[3])
-    wt0, wt1, wt2 = w[0] + Omega * e2[0], w[1] + Omega * e2[1], w[2] + Omega * e2[2]
+    # omega (geo.wheelset_angular_velocity, spin excluded) on scalars, plus the spin
+    w0, w1, w2 = v4[2], -math.sin(phi) * v4[3], math.cos(phi) * v4[3]
+    wt0, wt1, wt2 = w0 + Omega * e2[0], w1 + Omega * e2[1], w2 + Omega * e2[2]
     for i in range(3):
         out_f[i] = 0.0
         out_m[i] = 0.0
@@ -771,8 +772,8 @@ def _wheelset_generalized(q, qt, t, P, out, G, Q, FM, mode, geometry, irregular)
     wheelset's variant (constants of the caller)."""
     i0, i1, i2, i3 = int(G[0]), int(G[1]), int(G[2]), int(G[3])
     spin_inertia, spin_rate = G[4], G[5]
-    q4 = np.array((q[i0], q[i1], q[i2], q[i3]))
-    v4 = np.array((qt[i0], qt[i1], qt[i2], qt[i3]))
+    q4 = (q[i0], q[i1], q[i2], q[i3])     # tuples: no array allocated per evaluation
+    v4 = (qt[i0], qt[i1], qt[i2], qt[i3])
     unpack_call(q4, v4, t, P, out, mode, geometry, irregular)
     mx, my, mz = out[3], out[4], out[5]
     if spin_rate != 0.0:
@@ -1040,8 +1041,6 @@ def bearings_generalized(q, qt, t, BT, BC, BD, Q, FB):
     z_box). The box follows the journal longitudinally (no x coordinate): d_x = v_x = 0 and the
     law's F_x is dropped. F = (0, F_y, F_z) on the journal: wheelset Q += (F_z, F_y, M_x,
     M . Rx(phi) e_z) with M = (J - c) x F; box Q = (-F_z, -F_y). FB[k] = the law's (F_x, F_y, F_z)."""
-    d = np.zeros(3)
-    v = np.zeros(3)
     dummy = np.empty((0, 0))
     for k in range(BT.shape[0]):
         iz, iy, ip, ips = int(BT[k, 0]), int(BT[k, 1]), int(BT[k, 2]), int(BT[k, 3])
@@ -1052,10 +1051,8 @@ def bearings_generalized(q, qt, t, BT, BC, BD, Q, FB):
         sf, cf, sp, cp = math.sin(phi), math.cos(phi), math.sin(psi), math.cos(psi)
         rx, ry, rz = -yj * sp, yj * cf * cp, yj * sf * cp         # J - c = y_j A e_y
         w0, w1, w2 = phit, -sf * psit, cf * psit
-        d[1] = q[iy] + ry - yj - q[by]
-        d[2] = q[iz] + rz - q[bz]
-        v[1] = qt[iy] + (w2 * rx - w0 * rz) - qt[by]
-        v[2] = qt[iz] + (w0 * ry - w1 * rx) - qt[bz]
+        d = (0.0, q[iy] + ry - yj - q[by], q[iz] + rz - q[bz])      # tuples: no allocation
+        v = (0.0, qt[iy] + (w2 * rx - w0 * rz) - qt[by], qt[iz] + (w0 * ry - w1 * rx) - qt[bz])
         fx, fy, fz = _bearing_core(d, v, oc * t, om * t, oc, om, BC[k], BD[d0:d1], dummy, False)
         mx, my, mz = ry * fz - rz * fy, -rx * fz, rx * fy
         Q[iz] += fz
