@@ -87,7 +87,7 @@ print(" ".join(compiled))
 
 def test_a_case_compiles_only_its_own_kernels_and_loads_them_from_the_cache(tmp_path):
     """The nominal case (cone, FASTSIM in front, Coulomb behind, no irregularity) compiled with
-    an empty numba cache: FASTSIM and the cone's contact point are compiled, the profile search,
+    an empty numba cache: FASTSIM and the cone's contact point (contact_point_scalars) are compiled, the profile search,
     FaStrip, the exact-theory table and the roughness interpolation are not; a second process
     loads everything from the cache (no compile at all)."""
     import os
@@ -105,7 +105,7 @@ def test_a_case_compiles_only_its_own_kernels_and_loads_them_from_the_cache(tmp_
         assert r.returncode == 0, r.stderr[-2000:]
         return r.stdout.split()
     first = compiled()
-    assert {"fastsim_kernel", "contact_point", "regularised_coulomb"} <= set(first)
+    assert {"fastsim_kernel", "contact_point_scalars", "regularised_coulomb"} <= set(first)
     assert not {"search", "profile_candidates", "fastrip_kernel", "exact_table_kernel",
                 "table_deviation", "harmonic_deviation"} & set(first)
     assert compiled() == []
