@@ -1,13 +1,16 @@
 """Accuracy per frequency band against the integration tolerance, on the healthy bench.
 
     python -m benchmarks.bench_tolerance [--cases 40/10,80/10] [--duration 2]
-        [--atols 1e-8,3e-8,1e-7,3e-7,1e-6] [--tight 1e-10] [--seed 50] [--params FILE]
+        [--atols 1e-8,3e-8,1e-7,3e-7,1e-6] [--safeties 0.9] [--tight 1e-10] [--seed 50]
+        [--params FILE]
 
 Each case (SPEED/LOAD, km/h and t) is the healthy bench of scenarios.dataset: the bench's
 roughness (model/bench.toml, seed --seed) on the front wheels and the rollers, started from the
 smooth static equilibrium (scenarios.common.dataset_case.case_model). It is integrated with Exudyn's
 DOPRI5 (the step capped inside its stability region as in every run) once at the tight absolute
-tolerance --tight, the reference, and once at each tolerance of --atols. For each run the table
+tolerance --tight, the reference (Exudyn's step-size safety factor 0.9), and once at each
+tolerance of --atols with each safety factor of --safeties (the fraction of the error estimate's
+step the step-size control takes: `model.solver.BENCH_STEP_SAFETY`). For each run the table
 gives the accepted steps, the right-hand-side evaluations, the CPU time of the integration
 (time.process_time, so the other processes on a shared machine count less), the speed-up against
 atol 1e-8 (the model's default), and the errors against the reference run of the four axle-box
@@ -68,11 +71,12 @@ def bench_case(speed, load, seed=50, params=None):
     return case_model(spec, load_parameters(pfile), bench), bench
 
 
-def run(speed, load, duration, atol, seed=50, params=None):
-    """One run: (stats, {box: acceleration after WINDOW_START_S}, fs)."""
+def run(speed, load, duration, atol, seed=50, params=None, safety=None):
+    """One run: (stats, {box: acceleration after WINDOW_START_S}, fs); safety: the step-size
+    control's safety factor (None: Exudyn's 0.9)."""
     from model import postprocess as pp
     model, bench = bench_case(speed, load, seed, params)
-    res = model.simulate(duration, atol=atol, f_out=bench.model_rate_hz)
+    res = model.simulate(duration, atol=atol, f_out=bench.model_rate_hz, step_safety=safety)
     fs = bench.model_rate_hz
     keep = res["t"] >= WINDOW_START_S
     return res["stats"], {k: v[keep] for k, v in pp.box_accelerations(res).items()}, fs
@@ -94,7 +98,7 @@ def compare(ref, other, fs):
     return worst, where, rms
 
 
-def table(cases, duration, atols, tight, seed=50, params=None, out=sys.stdout):
+def table(cases, duration, atols, tight, seed=50, params=None, out=sys.stdout, safeties=(0.9,)):
     rows = []
     for speed, load in cases:
         print(f"case {speed:g} km/h, {load:g} t, {duration:g} s: reference at atol {tight:g} ...",
@@ -103,24 +107,28 @@ def table(cases, duration, atols, tight, seed=50, params=None, out=sys.stdout):
         base_cpu = None
         results = []
         for a in atols:
-            t0 = time.perf_counter()
-            st, acc, _ = run(speed, load, duration, a, seed, params)
-            band, (fc, box), rms = compare(ref, acc, fs)
-            results.append((a, st, band, fc, box, rms))
-            if a == 1e-8:
-                base_cpu = st["cpu_time_s"]
-            print(f"  atol {a:g}: {st['steps']} steps, {time.perf_counter() - t0:.1f} s wall",
-                  file=sys.stderr, flush=True)
-        base_cpu = base_cpu or results[0][1]["cpu_time_s"]
+            for sf in safeties:
+                t0 = time.perf_counter()
+                st, acc, _ = run(speed, load, duration, a, seed, params, sf)
+                band, (fc, box), rms = compare(ref, acc, fs)
+                results.append((a, sf, st, band, fc, box, rms))
+                if a == 1e-8 and base_cpu is None:
+                    base_cpu = st["cpu_time_s"]
+                print(f"  atol {a:g}, safety {sf:g}: {st['steps']} steps, "
+                      f"{time.perf_counter() - t0:.1f} s wall", file=sys.stderr, flush=True)
+        base_cpu = base_cpu or results[0][2]["cpu_time_s"]
         print(f"\n{speed:g} km/h, {load:g} t, {duration:g} s on the healthy bench (seed {seed}); "
               f"reference atol {tight:g}: {st_ref['steps']} steps", file=out)
-        print(f"{'atol':>8} {'steps':>7} {'evals':>8} {'CPU s':>7} {'speed-up':>8} "
-              f"{'max band err %':>14} {'at band (box)':>18} {'max RMS err %':>13}", file=out)
-        for a, st, band, fc, box, rms in results:
-            print(f"{a:8.0e} {st['steps']:7d} {st['rhs_evaluations']:8d} {st['cpu_time_s']:7.2f} "
+        print(f"{'atol':>8} {'safety':>6} {'steps':>7} {'rejected':>8} {'evals':>8} {'CPU s':>7} "
+              f"{'speed-up':>8} {'max band err %':>14} {'at band (box)':>18} "
+              f"{'max RMS err %':>13}", file=out)
+        for a, sf, st, band, fc, box, rms in results:
+            print(f"{a:8.0e} {sf:6.2f} {st['steps']:7d} {st['rejected_steps']:8d} "
+                  f"{st['rhs_evaluations']:8d} {st['cpu_time_s']:7.2f} "
                   f"{base_cpu / st['cpu_time_s']:8.2f} {100 * band:14.3f} "
                   f"{f'{fc:.0f} Hz ({box})':>18} {100 * rms:13.4f}", file=out, flush=True)
-            rows.append({"speed_kmh": speed, "load_t": load, "atol": a, "steps": st["steps"],
+            rows.append({"speed_kmh": speed, "load_t": load, "atol": a, "safety": sf,
+                         "steps": st["steps"], "evals": st["rhs_evaluations"],
                          "cpu_s": st["cpu_time_s"], "band_err": band, "band_hz": fc,
                          "rms_err": rms})
     return rows
@@ -134,6 +142,10 @@ def build_parser():
     ap.add_duration(2.0)
     ap.add_argument("--atols", default="1e-8,3e-8,1e-7,3e-7,1e-6", metavar="A,...",
                     help="absolute tolerances to compare (m or rad), comma-separated")
+    ap.add_argument("--safeties", default="0.9", metavar="S,...",
+                    help="step-size safety factors to compare at each tolerance, in (0, 1], "
+                         "comma-separated (Exudyn's default 0.9; the bench runs: "
+                         "model.solver.BENCH_STEP_SAFETY)")
     ap.add_argument("--tight", type=float, default=1e-10, metavar="A",
                     help="tolerance of the reference run (m or rad)")
     ap.add_argument("--seed", type=int, default=50, help="roughness seed of the bench")
@@ -157,9 +169,15 @@ def main(argv=None):
             raise ValueError
     except ValueError:
         ap.error(f"--atols: expected tolerances in 1e-12 ... 1e-4, comma-separated, got {a.atols!r}")
+    try:
+        safeties = [float(x) for x in a.safeties.split(",")]
+        if not all(0 < x <= 1 for x in safeties):
+            raise ValueError
+    except ValueError:
+        ap.error(f"--safeties: expected factors in (0, 1], comma-separated, got {a.safeties!r}")
     if not 1e-13 <= a.tight < min(atols):
         ap.error(f"--tight must be in 1e-13 ... below the smallest of --atols, got {a.tight:g}")
-    table(cases, a.duration, atols, a.tight, a.seed, a.params)
+    table(cases, a.duration, atols, a.tight, a.seed, a.params, safeties=safeties)
     return 0
 
 

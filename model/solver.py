@@ -54,11 +54,23 @@ EDGE_FRACTION = 0.9
 # fewer steps than at 1e-8; at 1e-7 the 631 Hz band is 1.14 % off at 40 km/h. Re-run the table
 # when the bench's excitation changes.
 BENCH_ATOL = 5e-8
+# Safety factor of DOPRI5's step-size control (the next step is this fraction of the step the
+# error estimate allows) for the healthy-bench and dataset runs; the other runs keep Exudyn's 0.9.
+# On the bench's roughness the estimate jumps from step to step: at 0.9 a fifth of the steps are
+# rejected (each costs its seven evaluations for nothing), at 0.8 about 5 %, with 7 % fewer
+# evaluations in all and every band within the bench's 1 % of the tight run
+# (`benchmarks.bench_tolerance --safeties`, benchmarks/README.md).
+BENCH_STEP_SAFETY = 0.8
 
 
-def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive=True):
+def settings(duration, atol, max_step, end_of_step_accelerations=False, adaptive=True,
+             step_safety=None):
+    """Exudyn's simulation settings of a run; step_safety: the step-size control's safety factor
+    (None: Exudyn's default, 0.9)."""
     s = exu.SimulationSettings()
     ti = s.timeIntegration
+    if step_safety is not None:
+        ti.stepSizeSafety = float(step_safety)
     ti.endTime = float(duration)
     ti.numberOfSteps = max(1, int(math.ceil(duration / max_step)))  # h_max = duration / numberOfSteps
     ti.adaptiveStep = adaptive
@@ -145,7 +157,8 @@ def start_state(model, start="equilibrium", perturbation=None, initial_state=Non
 
 
 def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, progress=None,
-             initial_state=None, max_step="auto", start="equilibrium", integrator="DOPRI5"):
+             initial_state=None, max_step="auto", start="equilibrium", integrator="DOPRI5",
+             step_safety=None):
     """Integrate from the static equilibrium (plus perturbation) and return a result dict.
 
     integrator: a key of INTEGRATORS: "DOPRI5" (the default, adaptive with error control: wheel-flat
@@ -156,7 +169,8 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     notice the stability edge of the stiff axle-box modes (measured: at h = 8e-4 s the axle-box RMS
     is 70 times too large with no rise in rejected steps), so the step is capped inside the
     stability region.
-    atol (absolute tolerance) applies to DOPRI5 only.
+    atol (absolute tolerance) and step_safety (the step-size control's safety factor, in
+    (0, 1]; None: Exudyn's 0.9; the bench runs take BENCH_STEP_SAFETY) apply to DOPRI5 only.
     The sensors store every step and the result is resampled by cubic splines on a uniform grid at
     f_out (Hz). start: "equilibrium" or "reference" (see `start_state`).
     Result: t (uniform grid at f_out), q, qt, qtt (n x 21), stats (steps, rejected_steps,
@@ -171,6 +185,9 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
         raise ValueError(f"f_out must be >= 100 Hz, got {f_out!r}")
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(INTEGRATORS)}, got {integrator!r}")
+    if step_safety is not None and not (isinstance(step_safety, (int, float))
+                                        and 0 < step_safety <= 1):
+        raise ValueError(f"step_safety must be in (0, 1], got {step_safety!r}")
     if not (max_step == "auto" or (isinstance(max_step, (int, float)) and max_step > 0)):
         raise ValueError(f"max_step must be 'auto' or > 0 s, got {max_step!r}")
     q0, qt0 = start_state(model, start, perturbation, initial_state)
@@ -220,7 +237,8 @@ def simulate(model, duration=10.0, atol=1e-8, f_out=5000.0, perturbation=None, p
     # tolerance is scaled by sqrt(21 / n) to give the error test of the 21 state coordinates
     # (MODEL.md section 2.1)
     s = settings(duration, atol * math.sqrt(NDOF / model.n_engine), min(max_step, duration),
-                 end_of_step_accelerations=not adaptive, adaptive=adaptive)
+                 end_of_step_accelerations=not adaptive, adaptive=adaptive,
+                 step_safety=step_safety)
     cl.evaluations = 0
     cl.diverged = None
     cl.next_report, cl.report = 0.0, report

@@ -301,6 +301,7 @@ def run_dataset_case(spec):
             bench = _from_text("bench", spec["bench_text"], spec["bench_sha256"])
             model = case_model(spec, params, bench)
             result = model.simulate(spec["duration_s"], atol=solver.BENCH_ATOL,
+                                    step_safety=solver.BENCH_STEP_SAFETY,
                                     f_out=bench.model_rate_hz)
             warnings = list(result["warnings"])
             short = short_record(spec, params)
