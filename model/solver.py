@@ -57,7 +57,7 @@ BENCH_ATOL = 5e-8
 # Safety factor of DOPRI5's step-size control (the next step is this fraction of the step the
 # error estimate allows) for the healthy-bench and dataset runs; the other runs keep Exudyn's 0.9.
 # On the bench's roughness the estimate jumps from step to step: at 0.9 a fifth of the steps are
-# rejected (each costs its seven evaluations for nothing), at 0.8 2-5 %, with 2-8 % fewer
+# rejected (each costs its seven evaluations for nothing), at 0.8 1-7 %, with 2-8 % fewer
 # evaluations in all; on the healthy bench every band up to 1.12 kHz is then nearer the tight run
 # than at 0.9 (40 km/h 0.31 %, 80 km/h 0.12 %), and with the roller-bearing law too except the
 # rear box's 40 Hz band at 80 km/h, 60 dB below that box's strongest (3.9 % off, 2.3 % at 0.9)
