@@ -45,7 +45,7 @@ from contact import irregularities as irr
 from contact.kalker import creep_coefficients, creep_coefficients_nb
 from contact import profile_search as psr
 from contact import hertz_table
-from contact.bearing import _bearing_core
+from contact.bearing import DEFECT_COLUMNS as NDC, _bearing_core
 
 TANGENTIAL = {name: law.mode for name, law in cl.LAWS.items()}   # name -> kernel mode (contact/creep_laws.py)
 FASTSIM, FASTRIP, EXACT_TABLE, COULOMB = cl.FASTSIM, cl.FASTRIP, cl.EXACT_TABLE, cl.COULOMB
@@ -255,9 +255,10 @@ def cone_candidate(k, kind, sigma, alpha, centre, rm, rc, c, A, r0, e0, gamma, k
     """The one contact candidate of support k for the cone on tubes (`contact.geometry`):
     (gap, P (3), n (3), t1 (3), t2 (3), K_H, a1, b1, L1/a, L2/a, L3/a), the constants those of
     the reference curvatures (kh[k], ...)."""
-    gap, P, n, t1, t2 = geo.contact_point(kind[k], sigma[k], alpha[k], centre[k], rm[k], rc[k],
-                                          c, A, r0, e0, gamma)
-    return (gap, P[0], P[1], P[2], n[0], n[1], n[2], t1[0], t1[1], t1[2], t2[0], t2[1], t2[2],
+    (gap, px, py, pz, nx, ny, nz, t1x, t1y, t1z, t2x, t2y, t2z) = geo.contact_point_scalars(
+        kind[k], sigma[k], alpha[k], centre[k, 0], centre[k, 1], centre[k, 2], rm[k], rc[k],
+        c[0], c[1], c[2], A[0, 1], A[1, 1], A[2, 1], r0, e0, gamma)
+    return (gap, px, py, pz, nx, ny, nz, t1x, t1y, t1z, t2x, t2y, t2z,
             kh[k], a1[k], b1[k], l1a[k], l2a[k], l3a[k])
 
 
@@ -383,8 +384,9 @@ def wheelset_forces(q4, v4, x_ws, kind, sigma, alpha, centre, rm, rc, omega_s, k
     c[0], c[1], c[2] = x_ws, y, z
     A = geo.wheelset_rotation(phi, psi)
     e2 = A[:, 1]
-    w = geo.wheelset_angular_velocity(phi, v4[2], v4[3])
-    wt0, wt1, wt2 = w[0] + Omega * e2[0], w[1] + Omega * e2[1], w[2] + Omega * e2[2]
+    # omega (geo.wheelset_angular_velocity, spin excluded) on scalars, plus the spin
+    w0, w1, w2 = v4[2], -math.sin(phi) * v4[3], math.cos(phi) * v4[3]
+    wt0, wt1, wt2 = w0 + Omega * e2[0], w1 + Omega * e2[1], w2 + Omega * e2[2]
     for i in range(3):
         out_f[i] = 0.0
         out_m[i] = 0.0
@@ -770,8 +772,8 @@ def _wheelset_generalized(q, qt, t, P, out, G, Q, FM, mode, geometry, irregular)
     wheelset's variant (constants of the caller)."""
     i0, i1, i2, i3 = int(G[0]), int(G[1]), int(G[2]), int(G[3])
     spin_inertia, spin_rate = G[4], G[5]
-    q4 = np.array((q[i0], q[i1], q[i2], q[i3]))
-    v4 = np.array((qt[i0], qt[i1], qt[i2], qt[i3]))
+    q4 = (q[i0], q[i1], q[i2], q[i3])     # tuples: no array allocated per evaluation
+    v4 = (qt[i0], qt[i1], qt[i2], qt[i3])
     unpack_call(q4, v4, t, P, out, mode, geometry, irregular)
     mx, my, mz = out[3], out[4], out[5]
     if spin_rate != 0.0:
@@ -817,14 +819,15 @@ def bogie_kernel(front, rear, irregular, bearings=False):
     geometry) of each wheelset (CONE or PROFILES), irregular = 1 if any contact has an
     irregularity (0: none is compiled), bearings: with the axle-box roller bearings.
 
-    ``kernel(q, qt, t, P0, out0, P1, out1, G, Q, FM)`` (with bearings also ``BT, BC, BD, FB``):
-    generalized contact forces Q of both wheelsets in one compiled call per evaluation. q, qt, Q:
-    the 21 state coordinates or the engine's coordinates; P0, out0, P1, out1: each wheelset's
-    packed constants (`pack_constants`) and output; G = (the indices of z, y, phi, psi in q,
-    spin inertia, spin rate) of wheelset 1, then of wheelset 2 (12 numbers); FM (2 x 7) receives
-    each wheelset's force, total moment (global axes) and flange force; the bearings as
-    `bearings_generalized`. Only the wheelset (and box) entries of Q are written. Returns max |q|
-    over all coordinates (nan if any is nan): the divergence watch."""
+    ``kernel(W, t, h)``: generalized contact forces Q of both wheelsets (and the bearings) in one
+    compiled call per evaluation, everything in the workspace W (`workspace`): h = 0 for the
+    engine's coordinates, WS_PATH for the 21 state coordinates, whose q, q_t, Q, G (and BT) W
+    holds. P0, out0, P1, out1: each wheelset's packed constants (`pack_constants`) and output;
+    G = (the indices of z, y, phi, psi in q, spin inertia, spin rate) of wheelset 1, then of
+    wheelset 2 (12 numbers); FM (2 x 7) receives each wheelset's force, total moment (global axes)
+    and flange force; the bearings' BT, BC, BD, FB as `bearings_generalized`. Only the wheelset
+    (and box) entries of Q are written. Returns max |q| over all coordinates (nan if any is nan):
+    the divergence watch."""
     (m0, g0), (m1, g1) = (tuple(int(v) for v in front), tuple(int(v) for v in rear))
     key = (m0, g0, m1, g1, int(irregular), bool(bearings))
     for mode in (m0, m1):
@@ -883,21 +886,106 @@ def describe_variant(front, rear, irregular, bearings=False):
                                                                 else "")
 
 
+# The workspace of the compiled call (`workspace_layout`): one float array W holding the state,
+# the generalized forces, the packed constants and every output, so that a call from Python hands
+# numba three arguments (W, t, h) instead of ten or fourteen arrays (numba checks and unpacks
+# every array argument at each call: about 40 ns each). W[0:WS_HEAD] is the header: for the
+# engine's coordinates (h = 0) and for the 21 state coordinates (h = WS_PATH) the offsets of
+# q, q_t, Q (n entries each), G (12) and the bearing table BT (nb x NBT); then, shared, the
+# offsets and lengths of P0, out0, P1, out1, FM (2 x 7), BC (nb x nbc), BD (nd x DEFECT_COLUMNS),
+# FB (nb x 3) and nb, nbc, nd.
+WS_PATH = 6          # header entries per coordinate path: q, n, qt, Q, G, BT
+WS_SHARED = 2 * WS_PATH
+WS_HEAD = WS_SHARED + 15
+
+
+@njit(cache=True, inline="always")
+def _ws_path(W, h):
+    """(q, q_t, Q, G, BT offset) of coordinate path h (0 or WS_PATH) of workspace W."""
+    qo, n, qto, Qo, Go = int(W[h]), int(W[h + 1]), int(W[h + 2]), int(W[h + 3]), int(W[h + 4])
+    return W[qo:qo + n], W[qto:qto + n], W[Qo:Qo + n], W[Go:Go + 12], int(W[h + 5])
+
+
+@njit(cache=True, inline="always")
+def _ws_wheelsets(W):
+    """(P0, out0, P1, out1, FM0, FM1) of workspace W."""
+    o = WS_SHARED
+    p0, l0, u0, k0 = int(W[o]), int(W[o + 1]), int(W[o + 2]), int(W[o + 3])
+    p1, l1, u1, k1 = int(W[o + 4]), int(W[o + 5]), int(W[o + 6]), int(W[o + 7])
+    fm = int(W[o + 8])
+    return (W[p0:p0 + l0], W[u0:u0 + k0], W[p1:p1 + l1], W[u1:u1 + k1], W[fm:fm + 7],
+            W[fm + 7:fm + 14])
+
+
+@njit(cache=True, inline="always")
+def _ws_bearings(W, bto):
+    """(BT, BC, BD, FB) of workspace W, BT at offset bto."""
+    o = WS_SHARED
+    bco, bdo, fbo = int(W[o + 9]), int(W[o + 10]), int(W[o + 11])
+    nb, nbc, nd = int(W[o + 12]), int(W[o + 13]), int(W[o + 14])
+    return (W[bto:bto + nb * NBT].reshape((nb, NBT)), W[bco:bco + nb * nbc].reshape((nb, nbc)),
+            W[bdo:bdo + nd * NDC].reshape((nd, NDC)), W[fbo:fbo + 3 * nb].reshape((nb, 3)))
+
+
+def workspace(n_engine, P0, n_out0, P1, n_out1, G21, GE, bearings=None):
+    """The workspace W of a `bogie_kernel` call and named views of its parts: q, q_t, Q of the
+    engine's n_engine coordinates ("qE", "qtE", "QE"; q and q_t adjacent) and of the 21 state
+    coordinates ("q21", "qt21", "Q21"), "P0", "out0", "P1", "out1" (P0, P1 copied in; outputs
+    of n_out0, n_out1 entries), "FM" (2 x 7), and with bearings = (BT21, BTE, BC, BD) also "BT21",
+    "BTE", "BC", "BD" (copied in) and "FB" (nb x 3). Returns (W, views)."""
+    parts = [("qE", n_engine), ("qtE", n_engine), ("QE", n_engine), ("q21", 21), ("qt21", 21),
+             ("Q21", 21), ("GE", 12), ("G21", 12), ("P0", len(P0)), ("out0", n_out0),
+             ("P1", len(P1)), ("out1", n_out1), ("FM", 14)]
+    nb = nbc = nd = 0
+    if bearings is not None:
+        BT21, BTE, BC, BD = bearings
+        nb, nbc, nd = BC.shape[0], BC.shape[1], BD.shape[0]
+        parts += [("BT21", nb * NBT), ("BTE", nb * NBT), ("BC", nb * nbc), ("BD", nd * NDC),
+                  ("FB", 3 * nb)]
+    off, o = {}, WS_HEAD
+    for name, n in parts:
+        off[name] = (o, n)
+        o += n
+    W = np.zeros(o)
+    v = {name: W[a:a + n] for name, (a, n) in off.items()}
+    bt = {k: float(off[k][0]) if k in off else 0.0 for k in ("BTE", "BT21")}
+    W[0:WS_PATH] = (off["qE"][0], n_engine, off["qtE"][0], off["QE"][0], off["GE"][0], bt["BTE"])
+    W[WS_PATH:WS_SHARED] = (off["q21"][0], 21, off["qt21"][0], off["Q21"][0], off["G21"][0],
+                            bt["BT21"])
+    W[WS_SHARED:WS_HEAD] = (*off["P0"], *off["out0"], *off["P1"], *off["out1"], off["FM"][0],
+                            off.get("BC", (0, 0))[0], off.get("BD", (0, 0))[0],
+                            off.get("FB", (0, 0))[0], nb, nbc, nd)
+    v["P0"][:], v["P1"][:], v["GE"][:], v["G21"][:] = P0, P1, GE, G21
+    v["FM"] = v["FM"].reshape((2, 7))
+    if bearings is not None:
+        v["BT21"][:], v["BTE"][:] = np.ravel(BT21), np.ravel(BTE)
+        v["BC"][:], v["BD"][:] = np.ravel(BC), np.ravel(BD)
+        for k, shape in (("BT21", (nb, NBT)), ("BTE", (nb, NBT)), ("BC", (nb, nbc)),
+                         ("BD", (nd, NDC)), ("FB", (nb, 3))):
+            v[k] = v[k].reshape(shape)
+    return W, v
+
+
 def _bogie_kernel(m0, g0, m1, g1, x):
     @njit(cache=True)
-    def bogie_forces(q, qt, t, P0, out0, P1, out1, G, Q, FM):
-        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM[0], m0, g0, x)
-        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM[1], m1, g1, x)
+    def bogie_forces(W, t, h):
+        q, qt, Q, G, bto = _ws_path(W, h)
+        P0, out0, P1, out1, FM0, FM1 = _ws_wheelsets(W)
+        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM0, m0, g0, x)
+        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM1, m1, g1, x)
         return max_abs(q)
     return bogie_forces
 
 
 def _bogie_bearings_kernel(m0, g0, m1, g1, x):
     @njit(cache=True)
-    def bogie_forces_bearings(q, qt, t, P0, out0, P1, out1, G, Q, FM, BT, BC, BD, FB):
-        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM[0], m0, g0, x)
-        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM[1], m1, g1, x)
+    def bogie_forces_bearings(W, t, h):
+        q, qt, Q, G, bto = _ws_path(W, h)
+        P0, out0, P1, out1, FM0, FM1 = _ws_wheelsets(W)
+        _wheelset_generalized(q, qt, t, P0, out0, G[0:6], Q, FM0, m0, g0, x)
+        _wheelset_generalized(q, qt, t, P1, out1, G[6:12], Q, FM1, m1, g1, x)
         qmax = max_abs(q)
+        BT, BC, BD, FB = _ws_bearings(W, bto)
         bearings_generalized(q, qt, t, BT, BC, BD, Q, FB)
         return qmax
     return bogie_forces_bearings
@@ -953,8 +1041,6 @@ def bearings_generalized(q, qt, t, BT, BC, BD, Q, FB):
     z_box). The box follows the journal longitudinally (no x coordinate): d_x = v_x = 0 and the
     law's F_x is dropped. F = (0, F_y, F_z) on the journal: wheelset Q += (F_z, F_y, M_x,
     M . Rx(phi) e_z) with M = (J - c) x F; box Q = (-F_z, -F_y). FB[k] = the law's (F_x, F_y, F_z)."""
-    d = np.zeros(3)
-    v = np.zeros(3)
     dummy = np.empty((0, 0))
     for k in range(BT.shape[0]):
         iz, iy, ip, ips = int(BT[k, 0]), int(BT[k, 1]), int(BT[k, 2]), int(BT[k, 3])
@@ -965,10 +1051,8 @@ def bearings_generalized(q, qt, t, BT, BC, BD, Q, FB):
         sf, cf, sp, cp = math.sin(phi), math.cos(phi), math.sin(psi), math.cos(psi)
         rx, ry, rz = -yj * sp, yj * cf * cp, yj * sf * cp         # J - c = y_j A e_y
         w0, w1, w2 = phit, -sf * psit, cf * psit
-        d[1] = q[iy] + ry - yj - q[by]
-        d[2] = q[iz] + rz - q[bz]
-        v[1] = qt[iy] + (w2 * rx - w0 * rz) - qt[by]
-        v[2] = qt[iz] + (w0 * ry - w1 * rx) - qt[bz]
+        d = (0.0, q[iy] + ry - yj - q[by], q[iz] + rz - q[bz])      # tuples: no allocation
+        v = (0.0, qt[iy] + (w2 * rx - w0 * rz) - qt[by], qt[iz] + (w0 * ry - w1 * rx) - qt[bz])
         fx, fy, fz = _bearing_core(d, v, oc * t, om * t, oc, om, BC[k], BD[d0:d1], dummy, False)
         mx, my, mz = ry * fz - rz * fy, -rx * fz, rx * fy
         Q[iz] += fz
