@@ -1,6 +1,6 @@
 """Benchmark of scenarios.dataset: wall and CPU time of a whole design on --workers processes,
 per-case wall times by speed, and the comparison with the target (200 cases x 2 s on 2 workers
-in at most 10 minutes).
+in at most 5 minutes on an idle machine).
 
     python -m benchmarks.bench_dataset [--design scenarios/designs/dataset_benchmark.toml]
                                        [--workers 2] [--out DIR]
@@ -24,7 +24,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 from scenarios.common import cli  # noqa: E402
 
-TARGET_S = 10 * 60
+TARGET_S = 5 * 60
 DEFAULT_DESIGN = Path(__file__).resolve().parents[1] / "scenarios" / "designs" / "dataset_benchmark.toml"
 
 

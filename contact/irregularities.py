@@ -31,6 +31,7 @@ of the realised roughness (model/monitoring/bench.py), once.
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -114,19 +115,23 @@ def contact_filter(wavelength, a, b, alpha=0.5):
     wavenumbers spread uniformly up to alpha k (alpha: lateral correlation of the roughness); the
     elliptic patch follows from the circular one by scaling the lateral coordinate by b / a.
     Limits: 1 for ka -> 0; 4 / (pi sqrt(1 + alpha'^2) (ka)^3) for ka >> 1."""
-    from scipy import integrate, special
     lam = np.atleast_1d(np.asarray(wavelength, float))
     ap = alpha * b / a
     out = np.empty(lam.shape)
     for i, L in enumerate(lam):
         ka = 2.0 * math.pi / L * a
-        if ka < 1e-6:
-            out[i] = 1.0
-            continue
-        val, _ = integrate.quad(lambda p: special.j1(ka / math.cos(p)) ** 2, 0.0, math.atan(ap),
-                                limit=400)
-        out[i] = 4.0 * val / (ap * ka * ka)
+        out[i] = 1.0 if ka < 1e-6 else _remington(float(ka), float(ap))
     return out if np.ndim(wavelength) else float(out[0])
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _remington(ka, ap):
+    """`contact_filter` at one ka and alpha' (kept: the data set's cases of one operating point
+    and unit share their patch, so every case after the first finds its orders here)."""
+    from scipy import integrate, special
+    val, _ = integrate.quad(lambda p: special.j1(ka / math.cos(p)) ** 2, 0.0, math.atan(ap),
+                            limit=400)
+    return 4.0 * val / (ap * ka * ka)
 
 
 @njit(cache=True)
