@@ -249,10 +249,9 @@ def corner_parameters(fault, location, severity, interval, params):
     return out
 
 
-def severity_map(fault, location, severity, interval, params):
+def severity_map(m, params):
     """{k_pz, c_eq: (value, [lo, hi])} the severity map gives at the corner: the fault's values
-    (`corner_parameters`), the nominal set's where the fault does not set one."""
-    m = corner_parameters(fault, location, severity, interval, params)
+    (m, as `corner_parameters` returns them), the nominal set's where the fault sets none."""
     out = {}
     for k in ("k_pz", "c_eq"):
         nom = float(getattr(params, k))
@@ -338,12 +337,16 @@ def updated_parameters(fault, location, severity, interval, x, lib, library, poi
     out = corner_parameters(fault, location, severity, interval, params)
     if fault not in updating.SUSPENSION:
         return out
-    smap = severity_map(fault, location, severity, interval, params)
+    smap = severity_map(out, params)
     try:
         u = library_updating(library, lib)
-        theta = updating.to_theta(*u["values"][location].T, u["params"])
-        sur = updating.fit_surrogate(lib.X, lib.labels, theta, location, point,
-                                     prior_fault=fault if updating.PRIOR == "fault" else None)
+        given = fault if updating.PRIOR == "fault" else None
+        surs = u.setdefault("surrogates", {})   # one fit per corner, point and prior's fault
+        if (location, point, given) not in surs:
+            theta = updating.to_theta(*u["values"][location].T, u["params"])
+            surs[(location, point, given)] = updating.fit_surrogate(
+                lib.X, lib.labels, theta, location, point, prior_fault=given)
+        sur = surs[(location, point, given)]
         T = updating.temper_for(u["calibration"], location, fault)
         est = updating.estimate(sur, x, u["params"], T)
     except (updating.UpdateError, np.linalg.LinAlgError, KeyError) as err:

@@ -64,11 +64,27 @@ def table(rows, false_alarm):
     return lines
 
 
+def add_library_option(ap):
+    """The --library option of the leave-one-unit-out commands."""
+    ap.add_argument("--library", required=True, metavar="DIR",
+                    help="a library folder of scenarios.identify --build-library")
+
+
+def read_library(ap, folder):
+    """The Library in folder (scenarios.identify.load_library); a bad folder ends the command
+    through ap.error."""
+    from scenarios.common import cli
+    from scenarios.identify import load_library
+    try:
+        return load_library(folder)[0]
+    except cli.UsageError as err:
+        ap.error(str(err))
+
+
 def build_parser():
     from scenarios.common import cli
     ap = cli.Parser("validation.library_loo", __doc__)
-    ap.add_argument("--library", required=True, metavar="DIR",
-                    help="a library folder of scenarios.identify --build-library")
+    add_library_option(ap)
     ap.add_argument("--likelihood", choices=("multivariate", "independent"),
                     default="multivariate", help="the health estimate's likelihood")
     ap.add_out(default="results/library_loo", help="output folder (library_loo.csv, .md)")
@@ -76,15 +92,10 @@ def build_parser():
 
 
 def main(argv=None):
-    from scenarios.common import cli
     ap = build_parser()
     a = ap.parse_args(argv)
     from model.monitoring import health
-    from scenarios.identify import load_library
-    try:
-        lib, _ = load_library(a.library)
-    except cli.UsageError as err:
-        ap.error(str(err))
+    lib = read_library(ap, a.library)
     if "unit" not in lib.labels or len(set(lib.labels["unit"].astype(str))) < 3:
         ap.error(f"--library {a.library}: needs bogie units (at least 3) to leave one out")
     health.LIKELIHOOD = a.likelihood

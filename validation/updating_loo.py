@@ -23,9 +23,9 @@ from pathlib import Path
 
 def build_parser():
     from scenarios.common import cli
+    from validation.library_loo import add_library_option
     ap = cli.Parser("validation.updating_loo", __doc__)
-    ap.add_argument("--library", required=True, metavar="DIR",
-                    help="a library folder of scenarios.identify --build-library")
+    add_library_option(ap)
     ap.add_argument("--prior", choices=("fault", "fleet"), default=None,
                     help="the prior: given the fault (its library runs and the fleet's scatter) "
                          "or the fleet and every fault's range; default: the module's")
@@ -40,16 +40,13 @@ def build_parser():
 
 
 def main(argv=None):
-    from scenarios.common import cli
     ap = build_parser()
     a = ap.parse_args(argv)
     from model.monitoring import updating
     from model.parameters import load_parameters
-    from scenarios.identify import library_bench_text, load_library
-    try:
-        lib, _ = load_library(a.library)
-    except cli.UsageError as err:
-        ap.error(str(err))
+    from scenarios.identify import library_bench_text
+    from validation.library_loo import read_library
+    lib = read_library(ap, a.library)
     for name, val in (("PRIOR", a.prior), ("PRIOR_WIDEN", a.widen), ("ORDER", a.order),
                       ("C_FLOOR", a.c_floor)):
         if val is not None:
